@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(CES VERSION 0.1.0 DESCRIPTION "C++ for embedded systems: probabilistic values and learning in C++"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(CES_BUILD_COMPILER "Build cesc (needs Clang 14 libtooling)" ON)
+option(CES_BUILD_TESTS "Build the test suite" ON)
+option(CES_BUILD_EXAMPLES "Build the examples" ON)
+option(CES_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+set(CES_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/CES")
+
+find_package(fmt 9 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(runtime)
+if(CES_BUILD_COMPILER AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/compiler/CMakeLists.txt")
+  add_subdirectory(compiler)
+endif()
+if(CES_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(CES_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CES_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- CMake package: find_package(CES) gives ces::runtime (and ces::cesc + add_ces_executable) ----
+include(CMakePackageConfigHelpers)
+install(EXPORT CESTargets NAMESPACE ces:: DESTINATION "${CES_INSTALL_CMAKEDIR}")
+configure_package_config_file(cmake/CESConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/CESConfig.cmake"
+                              INSTALL_DESTINATION "${CES_INSTALL_CMAKEDIR}")
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/CESConfigVersion.cmake"
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/CESConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/CESConfigVersion.cmake"
+        DESTINATION "${CES_INSTALL_CMAKEDIR}")

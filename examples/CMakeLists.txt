@@ -1,0 +1,9 @@
+# The paper's §2 examples written in plain C++ against the runtime (the problock through the
+# engine's function, as cesc emits it).
+add_executable(paper_examples paper_examples.cpp)
+target_link_libraries(paper_examples PRIVATE ces::runtime)
+
+# Examples written in CES itself, built with add_ces_executable() (needs cesc).
+if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ces/CMakeLists.txt")
+  add_subdirectory(ces)
+endif()

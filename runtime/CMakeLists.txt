@@ -1,0 +1,24 @@
+# ces::runtime — the CES runtime library. Public headers in include/ces (no Eigen in them);
+# Eigen and the heavy numerics are compiled into the library.
+add_library(ces_runtime
+  src/config.cpp
+  src/density.cpp
+  src/engine.cpp
+  src/library.cpp
+  src/multiply.cpp
+  src/prob.cpp
+)
+add_library(ces::runtime ALIAS ces_runtime)
+set_target_properties(ces_runtime PROPERTIES OUTPUT_NAME ces EXPORT_NAME runtime
+                                             POSITION_INDEPENDENT_CODE ON)
+target_compile_features(ces_runtime PUBLIC cxx_std_20)
+target_include_directories(ces_runtime PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ces_runtime PUBLIC fmt::fmt PRIVATE Eigen3::Eigen)
+target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
+
+install(TARGETS ces_runtime EXPORT CESTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ces DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

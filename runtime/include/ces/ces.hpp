@@ -1,0 +1,16 @@
+// The CES runtime: everything a CES program (or a plain C++ program) needs.
+//   prob<T> (prob.hpp), type-I operations (ops.hpp), multiply / truncate (multiply.hpp),
+//   the problock engine (problock.hpp), the library of distributions (library.hpp),
+//   observation (observe.hpp), printing (format.hpp), configuration and seeding (config.hpp).
+// No Eigen here: the heavy numerics live in the compiled library.
+#pragma once
+
+#include <ces/config.hpp>
+#include <ces/error.hpp>
+#include <ces/format.hpp>
+#include <ces/library.hpp>
+#include <ces/multiply.hpp>
+#include <ces/observe.hpp>
+#include <ces/ops.hpp>
+#include <ces/prob.hpp>
+#include <ces/problock.hpp>

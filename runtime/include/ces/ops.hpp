@@ -1,0 +1,263 @@
+// Type-I operations (paper §2.2, spec §2): operators, compound assignments, comparisons and the
+// lifted <cmath> functions on prob<T>, mixed freely with plain values.
+//
+// Every operand is an independent draw, also when the same variable appears twice. A plain
+// operand is a point mass and costs nothing: `x + 1.0` maps x's values. Two prob<> operands go
+// through the joint-draw engine (engine.hpp): exact while the product support fits, otherwise N
+// evaluations paired by a random cyclic offset, with a split loop so that the common case
+// (both sampled, N samples each) vectorises like a hand-written loop.
+#pragma once
+
+#include <ces/engine.hpp>
+#include <ces/prob.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <type_traits>
+
+namespace ces {
+
+namespace detail {
+
+[[noreturn]] void throw_division_by_zero(const char* op);
+
+template <class F, class T>
+using map_result_t = std::remove_cvref_t<std::invoke_result_t<F&, const T&>>;
+template <class F, class T, class U>
+using combine_result_t = std::remove_cvref_t<std::invoke_result_t<F&, const T&, const U&>>;
+
+// map: apply f to every value. Exact stays exact (equal results merge); weights are kept.
+template <class T, class F>
+auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
+  using R = map_result_t<F, T>;
+  const auto& xv = x.values();
+  std::vector<R> out;
+  out.reserve(xv.size());
+  for (const T& v : xv) out.push_back(f(v));
+  if (x.is_exact()) {
+    std::vector<double> p(xv.size());
+    for (std::size_t i = 0; i < xv.size(); ++i) p[i] = x.weight(i);
+    return prob<R>::from_weighted_atoms(std::move(out), std::move(p));
+  }
+  return prob<R>::from_samples(std::move(out), x.weights());
+}
+
+// combine: f on independent draws of x and y.
+template <class T, class U, class F>
+auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F, T, U>> {
+  using R = combine_result_t<F, T, U>;
+  const std::array<source_desc, 2> src{
+      source_desc{x.size(), x.is_exact(), x.weights().empty() ? nullptr : x.weights().data()},
+      source_desc{y.size(), y.is_exact(), y.weights().empty() ? nullptr : y.weights().data()}};
+  const auto& xv = x.values();
+  const auto& yv = y.values();
+  if (enumerate_exactly(src)) {
+    std::vector<R> out;
+    std::vector<double> p;
+    out.reserve(x.size() * y.size());
+    p.reserve(x.size() * y.size());
+    for_each_combination(src, [&](const std::size_t* idx, double w) {
+      out.push_back(f(xv[idx[0]], yv[idx[1]]));
+      p.push_back(w);
+    });
+    return prob<R>::from_weighted_atoms(std::move(out), std::move(p));
+  }
+  const sample_plan plan = plan_samples(src);
+  const std::size_t n = plan.evaluations;
+  std::vector<R> out(n);
+  const auto& a = plan.sources[0];
+  const auto& b = plan.sources[1];
+  using kind = source_access::kind;
+  if (a.access_kind() == kind::linear && a.offset() == 0 && b.access_kind() == kind::linear) {
+    // Split at the wrap of b's offset: two straight loops the compiler can vectorise.
+    const std::size_t off = b.offset();
+    const T* xp = xv.data();
+    const U* yp = yv.data();
+    R* op = out.data();
+    const std::size_t first = n - off;
+    for (std::size_t k = 0; k < first; ++k) op[k] = f(xp[k], yp[k + off]);
+    for (std::size_t k = first; k < n; ++k) op[k] = f(xp[k], yp[k - first]);
+  } else {
+    for (std::size_t k = 0; k < n; ++k) out[k] = f(xv[a.at(k)], yv[b.at(k)]);
+  }
+  std::vector<double> w;
+  if (plan.weighted) {
+    w.resize(n);
+    for (std::size_t k = 0; k < n; ++k) w[k] = plan.weight_at(k);
+    if (!normalize(w)) throw error("a type-I operation produced weights that sum to zero");
+  }
+  return prob<R>::from_samples(std::move(out), std::move(w));
+}
+
+// A plain operand of a mixed operation: anything but a prob<> or a stream (so that
+// `std::cout << x` prints x instead of shifting the stream into its values).
+template <class X>
+concept stream_like = requires(X& s) { s.rdbuf(); };
+template <class X>
+inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::remove_cvref_t<X>>;
+
+} // namespace detail
+
+// ---- binary operators: prob o prob, prob o plain, plain o prob ----
+#define CES_DETAIL_BINARY_OPERATOR(OP, CHECK)                                                    \
+  template <class T, class U>                                                                    \
+    requires requires(const T& a, const U& b) { a OP b; }                                        \
+  auto operator OP(const prob<T>& x, const prob<U>& y) {                                         \
+    return detail::combine(x, y, [](const T& a, const U& b) { CHECK; return a OP b; });          \
+  }                                                                                              \
+  template <class T, class U>                                                                    \
+    requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { a OP b; })      \
+  auto operator OP(const prob<T>& x, const U& c) {                                               \
+    return detail::map(x, [&c](const T& a) { const U& b = c; CHECK; return a OP b; });           \
+  }                                                                                              \
+  template <class T, class U>                                                                    \
+    requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { a OP b; })      \
+  auto operator OP(const T& c, const prob<U>& y) {                                               \
+    return detail::map(y, [&c](const U& b) { const T& a = c; CHECK; return a OP b; });           \
+  }
+
+#define CES_DETAIL_NO_CHECK (void)0
+// Integer division and remainder by zero are undefined in C++; here they are an error.
+#define CES_DETAIL_INT_DIVISOR_CHECK(OPNAME)                                                     \
+  if constexpr (std::is_integral_v<std::remove_cvref_t<decltype(b)>>)                            \
+    if (b == 0) detail::throw_division_by_zero(OPNAME)
+
+CES_DETAIL_BINARY_OPERATOR(+, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(-, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(*, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(/, CES_DETAIL_INT_DIVISOR_CHECK("/"))
+CES_DETAIL_BINARY_OPERATOR(%, CES_DETAIL_INT_DIVISOR_CHECK("%"))
+CES_DETAIL_BINARY_OPERATOR(&, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(|, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(^, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(<<, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(>>, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(==, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(!=, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(<, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(<=, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(>, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(>=, CES_DETAIL_NO_CHECK)
+// && and || on prob<> evaluate both sides (there is nothing to short-circuit on a distribution).
+CES_DETAIL_BINARY_OPERATOR(&&, CES_DETAIL_NO_CHECK)
+CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
+
+#undef CES_DETAIL_BINARY_OPERATOR
+
+// ---- unary operators ----
+#define CES_DETAIL_UNARY_OPERATOR(OP)                                                            \
+  template <class T>                                                                             \
+    requires requires(const T& a) { OP a; }                                                      \
+  auto operator OP(const prob<T>& x) {                                                           \
+    return detail::map(x, [](const T& a) { return OP a; });                                      \
+  }
+CES_DETAIL_UNARY_OPERATOR(-)
+CES_DETAIL_UNARY_OPERATOR(+)
+CES_DETAIL_UNARY_OPERATOR(!)
+CES_DETAIL_UNARY_OPERATOR(~)
+#undef CES_DETAIL_UNARY_OPERATOR
+
+// ---- compound assignment: x op= y is x = x op y, converted back to prob<T> ----
+#define CES_DETAIL_COMPOUND_ASSIGNMENT(OPEQ, OP)                                                 \
+  template <class T, class Y>                                                                    \
+    requires requires(const prob<T>& a, const Y& b) { a OP b; }                                  \
+  prob<T>& operator OPEQ(prob<T>& x, const Y& y) {                                               \
+    x = prob<T>(x OP y);                                                                         \
+    return x;                                                                                    \
+  }
+CES_DETAIL_COMPOUND_ASSIGNMENT(+=, +)
+CES_DETAIL_COMPOUND_ASSIGNMENT(-=, -)
+CES_DETAIL_COMPOUND_ASSIGNMENT(*=, *)
+CES_DETAIL_COMPOUND_ASSIGNMENT(/=, /)
+CES_DETAIL_COMPOUND_ASSIGNMENT(%=, %)
+CES_DETAIL_COMPOUND_ASSIGNMENT(&=, &)
+CES_DETAIL_COMPOUND_ASSIGNMENT(|=, |)
+CES_DETAIL_COMPOUND_ASSIGNMENT(^=, ^)
+CES_DETAIL_COMPOUND_ASSIGNMENT(<<=, <<)
+CES_DETAIL_COMPOUND_ASSIGNMENT(>>=, >>)
+#undef CES_DETAIL_COMPOUND_ASSIGNMENT
+
+template <class T>
+prob<T>& operator++(prob<T>& x) {
+  return x += 1;
+}
+template <class T>
+prob<T>& operator--(prob<T>& x) {
+  return x -= 1;
+}
+template <class T>
+prob<T> operator++(prob<T>& x, int) {
+  prob<T> old = x;
+  x += 1;
+  return old;
+}
+template <class T>
+prob<T> operator--(prob<T>& x, int) {
+  prob<T> old = x;
+  x -= 1;
+  return old;
+}
+
+// ---- lifted <cmath> functions ----
+// Found by argument-dependent lookup, so `cos(theta)` works on a prob<double> as written.
+#define CES_DETAIL_LIFT_UNARY(NAME)                                                              \
+  template <class T>                                                                             \
+    requires requires(const T& a) { std::NAME(a); }                                              \
+  auto NAME(const prob<T>& x) {                                                                  \
+    return detail::map(x, [](const T& a) { return std::NAME(a); });                              \
+  }
+CES_DETAIL_LIFT_UNARY(sin)
+CES_DETAIL_LIFT_UNARY(cos)
+CES_DETAIL_LIFT_UNARY(tan)
+CES_DETAIL_LIFT_UNARY(asin)
+CES_DETAIL_LIFT_UNARY(acos)
+CES_DETAIL_LIFT_UNARY(atan)
+CES_DETAIL_LIFT_UNARY(exp)
+CES_DETAIL_LIFT_UNARY(log)
+CES_DETAIL_LIFT_UNARY(log10)
+CES_DETAIL_LIFT_UNARY(sqrt)
+CES_DETAIL_LIFT_UNARY(fabs)
+CES_DETAIL_LIFT_UNARY(abs)
+CES_DETAIL_LIFT_UNARY(floor)
+CES_DETAIL_LIFT_UNARY(ceil)
+CES_DETAIL_LIFT_UNARY(round)
+#undef CES_DETAIL_LIFT_UNARY
+
+#define CES_DETAIL_LIFT_BINARY(NAME, FN)                                                         \
+  template <class T, class U>                                                                    \
+    requires requires(const T& a, const U& b) { FN(a, b); }                                      \
+  auto NAME(const prob<T>& x, const prob<U>& y) {                                                \
+    return detail::combine(x, y, [](const T& a, const U& b) { return FN(a, b); });               \
+  }                                                                                              \
+  template <class T, class U>                                                                    \
+    requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { FN(a, b); })    \
+  auto NAME(const prob<T>& x, const U& c) {                                                      \
+    return detail::map(x, [&c](const T& a) { return FN(a, c); });                                \
+  }                                                                                              \
+  template <class T, class U>                                                                    \
+    requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { FN(a, b); })    \
+  auto NAME(const T& c, const prob<U>& y) {                                                      \
+    return detail::map(y, [&c](const U& b) { return FN(c, b); });                                \
+  }
+
+namespace detail {
+template <class A, class B>
+auto lifted_min(const A& a, const B& b) -> std::common_type_t<A, B> {
+  return b < a ? b : a;
+}
+template <class A, class B>
+auto lifted_max(const A& a, const B& b) -> std::common_type_t<A, B> {
+  return a < b ? b : a;
+}
+} // namespace detail
+
+CES_DETAIL_LIFT_BINARY(atan2, std::atan2)
+CES_DETAIL_LIFT_BINARY(pow, std::pow)
+CES_DETAIL_LIFT_BINARY(fmod, std::fmod)
+CES_DETAIL_LIFT_BINARY(hypot, std::hypot)
+CES_DETAIL_LIFT_BINARY(min, detail::lifted_min)
+CES_DETAIL_LIFT_BINARY(max, detail::lifted_max)
+#undef CES_DETAIL_LIFT_BINARY
+
+} // namespace ces

@@ -1,0 +1,391 @@
+// prob<T>: a probability distribution over values of T, usable like a number.
+//
+// Design overview
+// ---------------
+// A prob<T> is a weighted set of values in one of two states (spec §1):
+//   * exact   — a finite list of atoms {value, probability}; equal values are merged, and the
+//               atoms are sorted when T is ordered. Point masses, enumerations and small
+//               discrete library distributions are exact, and so is every result computed from
+//               exact operands while its support fits config().effective_exact_limit().
+//   * sampled — N weighted samples. The weights vector is empty when all weights are equal,
+//               which is the common case and keeps the hot loops free of weight arithmetic.
+// Invariant of the sampled state: the order of the samples carries no information (they are
+// exchangeable). Library draws are i.i.d.; resampling shuffles its output. The type-I and
+// problock engines rely on this to pair operands by a random cyclic offset instead of a full
+// random permutation (see ops.hpp).
+//
+// Every operation in the runtime is built from five primitives, each of which maps result
+// samples to the source samples they came from: draw (library), map (unary), combine (type-I
+// and problock: result k is made from source samples idx_j(k), its weight the product),
+// reweight (multiply: new log weights) and resample (index selection). Gradient bookkeeping for
+// learning (spec §5) follows exactly these index maps.
+//
+// A continuous library distribution remembers its log density (detail::log_density) so that
+// multiply() can use it exactly; any operation that changes the values drops it.
+#pragma once
+
+#include <ces/config.hpp>
+#include <ces/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace ces {
+
+template <class T>
+class prob;
+
+template <class T>
+struct is_prob : std::false_type {};
+template <class T>
+struct is_prob<prob<T>> : std::true_type {};
+template <class T>
+inline constexpr bool is_prob_v = is_prob<std::remove_cvref_t<T>>::value;
+
+// base_t<X>: the plain type a problock body sees for a header variable of type X.
+template <class T>
+struct base_type {
+  using type = T;
+};
+template <class T>
+struct base_type<prob<T>> {
+  using type = T;
+};
+template <class T>
+using base_t = typename base_type<std::remove_cvref_t<T>>::type;
+
+namespace detail {
+
+// Log density (continuous T) or log mass (discrete T) of a library distribution.
+template <class T>
+struct log_density {
+  virtual ~log_density() = default;
+  virtual double operator()(const T& v) const = 0;
+};
+template <class T>
+using density_ptr = std::shared_ptr<const log_density<T>>;
+
+template <class T>
+bool is_nan_value(const T& v) {
+  if constexpr (std::is_floating_point_v<T>)
+    return std::isnan(v);
+  else
+    return false;
+}
+template <class T>
+bool is_finite_value(const T& v) {
+  if constexpr (std::is_floating_point_v<T>)
+    return std::isfinite(v);
+  else
+    return true;
+}
+
+// Compiled helpers (prob.cpp): each throws ces::error with a message quoting the offending value.
+void check_enumeration_entry(double p, std::size_t index);
+void check_enumeration_sum(double sum);
+[[noreturn]] void throw_nan_value(const char* where);
+[[noreturn]] void throw_empty(const char* where);
+void check_weights(const std::vector<double>& w, std::size_t n, const char* where);
+
+// Merge equal values of an atom list, drop zero-probability atoms, sort when T is ordered.
+template <class T>
+void merge_atoms(std::vector<T>& values, std::vector<double>& probs) {
+  const std::size_t n = values.size();
+  if (n <= 1) return;
+  if constexpr (std::totally_ordered<T>) {
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
+    std::vector<T> v;
+    std::vector<double> p;
+    v.reserve(n);
+    p.reserve(n);
+    for (std::size_t i : order) {
+      if (!v.empty() && v.back() == values[i])
+        p.back() += probs[i];
+      else {
+        v.push_back(values[i]);
+        p.push_back(probs[i]);
+      }
+    }
+    values = std::move(v);
+    probs = std::move(p);
+  } else if constexpr (std::equality_comparable<T>) {
+    std::vector<T> v;
+    std::vector<double> p;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t j = 0;
+      while (j < v.size() && !(v[j] == values[i])) ++j;
+      if (j < v.size())
+        p[j] += probs[i];
+      else {
+        v.push_back(values[i]);
+        p.push_back(probs[i]);
+      }
+    }
+    values = std::move(v);
+    probs = std::move(p);
+  }
+  // Types without == keep their atoms as they are: equal values cannot be recognised.
+  std::size_t keep = 0;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (probs[i] > 0.0) {
+      if (keep != i) {
+        values[keep] = std::move(values[i]);
+        probs[keep] = probs[i];
+      }
+      ++keep;
+    }
+  }
+  if (keep == 0) keep = 1; // all zero cannot reach here through checked paths; keep one atom
+  values.resize(keep);
+  probs.resize(keep);
+}
+
+template <class T>
+void truncate_sampled(prob<T>& x, double eps);
+void truncate_sampled(prob<double>& x, double eps);
+void truncate_sampled(prob<std::vector<double>>& x, double eps);
+void check_truncation_eps(double eps);
+
+} // namespace detail
+
+template <class T>
+class prob {
+  static_assert(!is_prob<T>::value, "prob<prob<T>> is not supported: use prob<T>");
+  static_assert(std::is_copy_constructible_v<T>, "prob<T> needs a copyable T");
+
+public:
+  using value_type = T;
+  using atom = std::pair<T, double>;
+
+  // The point mass at T{} (0 for numbers).
+  prob() requires std::default_initializable<T> : values_(1) {}
+
+  // Point mass: `x = 3;` (paper §2.1, type conversion).
+  prob(const T& v) : values_{v} {
+    if (!detail::is_finite_value(v)) detail::throw_nan_value("a point mass");
+  }
+  prob(T&& v) : values_{} {
+    if (!detail::is_finite_value(v)) detail::throw_nan_value("a point mass");
+    values_.push_back(std::move(v));
+  }
+
+  // A constructor's arguments construct one T: prob<std::vector<double>> v(2) is the point
+  // mass at a vector of two zeros.
+  template <class A0, class... A>
+    requires(std::constructible_from<T, A0, A...> &&
+             (sizeof...(A) > 0 || (!std::is_convertible_v<A0, T> && !is_prob_v<A0>)))
+  explicit prob(A0&& a0, A&&... a) : values_{} {
+    values_.emplace_back(std::forward<A0>(a0), std::forward<A>(a)...);
+  }
+
+  // Enumeration: prob<int> x = {{1, 0.5}, {2, 0.5}};
+  prob(std::initializer_list<atom> atoms) { assign_atoms(atoms.begin(), atoms.end()); }
+  explicit prob(const std::vector<atom>& atoms) { assign_atoms(atoms.begin(), atoms.end()); }
+
+  // prob<int> -> prob<double> and similar value conversions, atom by atom.
+  template <class U>
+    requires(!std::same_as<U, T> && std::convertible_to<const U&, T>)
+  prob(const prob<U>& other) : weights_(other.weights()), exact_(other.is_exact()) {
+    values_.reserve(other.size());
+    for (const U& u : other.values()) values_.push_back(static_cast<T>(u));
+    if (exact_) detail::merge_atoms(values_, weights_);
+  }
+
+  // ---- construction from raw data (used by the library, the engines and tools) ----
+
+  // Exact atoms; equal values are merged. The probabilities are checked like an enumeration's.
+  static prob from_atoms(std::vector<T> values, std::vector<double> probs) {
+    prob r(raw_tag{});
+    if (values.empty()) detail::throw_empty("an exact distribution");
+    if (values.size() != probs.size()) detail::check_weights(probs, values.size(), "atoms");
+    double sum = 0.0;
+    for (std::size_t i = 0; i < probs.size(); ++i) {
+      detail::check_enumeration_entry(probs[i], i);
+      sum += probs[i];
+    }
+    detail::check_enumeration_sum(sum);
+    r.adopt_atoms(std::move(values), std::move(probs), sum);
+    return r;
+  }
+
+  // Exact atoms whose probabilities are known to be valid but perhaps not normalised
+  // (engine results: products of probabilities). Normalises only beyond rounding.
+  static prob from_weighted_atoms(std::vector<T> values, std::vector<double> weights) {
+    prob r(raw_tag{});
+    double sum = 0.0;
+    for (double w : weights) sum += w;
+    if (values.empty() || !(sum > 0.0)) detail::throw_empty("an exact result");
+    r.adopt_atoms(std::move(values), std::move(weights), sum);
+    return r;
+  }
+
+  // N weighted samples (weights empty: all equal). Weights are normalised here.
+  static prob from_samples(std::vector<T> values, std::vector<double> weights = {},
+                           detail::density_ptr<T> density = {}) {
+    prob r(raw_tag{});
+    if (values.empty()) detail::throw_empty("a sampled distribution");
+    detail::check_weights(weights, values.size(), "samples");
+    if constexpr (std::is_floating_point_v<T>)
+      for (const T& v : values)
+        if (std::isnan(v)) detail::throw_nan_value("a sample");
+    r.values_ = std::move(values);
+    r.weights_ = std::move(weights);
+    r.exact_ = false;
+    r.density_ = std::move(density);
+    return r;
+  }
+
+  // ---- observation ----
+  bool is_exact() const { return exact_; }
+  std::size_t size() const { return values_.size(); }
+  const std::vector<T>& values() const { return values_; }
+  // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
+  const std::vector<double>& weights() const { return weights_; }
+  double weight(std::size_t i) const {
+    return weights_.empty() ? 1.0 / static_cast<double>(values_.size()) : weights_[i];
+  }
+  const detail::density_ptr<T>& density() const { return density_; }
+
+  // ---- back to plain values (spec §1): the expectation, computed in double ----
+  template <class U>
+    requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::is_arithmetic_v<T> &&
+             !std::same_as<T, bool>)
+  operator U() const {
+    return static_cast<U>(expectation());
+  }
+  // prob<bool> converts only explicitly (double(cond) is P(cond)); never to bool, so that
+  // `if (cond)` on a probabilistic condition cannot silently decide.
+  template <class U>
+    requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::same_as<T, bool>)
+  explicit operator U() const {
+    return static_cast<U>(expectation());
+  }
+  // prob<std::vector<double>> converts to the elementwise mean.
+  operator std::vector<double>() const
+    requires std::same_as<T, std::vector<double>>
+  {
+    return expectation_vector();
+  }
+
+  double expectation() const
+    requires std::is_arithmetic_v<T>
+  {
+    double s = 0.0;
+    if (weights_.empty()) {
+      for (const T& v : values_) s += static_cast<double>(v);
+      return s / static_cast<double>(values_.size());
+    }
+    for (std::size_t i = 0; i < values_.size(); ++i) s += weights_[i] * static_cast<double>(values_[i]);
+    return s;
+  }
+  std::vector<double> expectation_vector() const
+    requires std::same_as<T, std::vector<double>>
+  {
+    std::vector<double> m(values_.front().size(), 0.0);
+    for (std::size_t i = 0; i < values_.size(); ++i) {
+      const auto& v = values_[i];
+      if (v.size() != m.size()) throw error("the mean of a prob<vector<double>> needs vectors of one size");
+      const double w = weight(i);
+      for (std::size_t d = 0; d < m.size(); ++d) m[d] += w * v[d];
+    }
+    return m;
+  }
+
+  // ---- type-II helper (spec §3): drop the least likely eps of mass, renormalise ----
+  prob& truncate(double eps) {
+    detail::check_truncation_eps(eps);
+    if (eps == 0.0 || values_.size() <= 1) return *this;
+    if (exact_) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < values_.size(); ++i)
+        if (weight(i) > weight(best)) best = i;
+      std::vector<T> v;
+      std::vector<double> p;
+      double sum = 0.0;
+      for (std::size_t i = 0; i < values_.size(); ++i) {
+        if (weight(i) >= eps || i == best) {
+          v.push_back(values_[i]);
+          p.push_back(weight(i));
+          sum += weight(i);
+        }
+      }
+      for (double& q : p) q /= sum;
+      values_ = std::move(v);
+      weights_ = std::move(p);
+      density_.reset();
+    } else {
+      detail::truncate_sampled(*this, eps);
+    }
+    return *this;
+  }
+
+private:
+  struct raw_tag {};
+  explicit prob(raw_tag) {}
+
+  template <class It>
+  void assign_atoms(It first, It last) {
+    std::vector<T> v;
+    std::vector<double> p;
+    std::size_t i = 0;
+    double sum = 0.0;
+    for (It it = first; it != last; ++it, ++i) {
+      if (!detail::is_finite_value(it->first)) detail::throw_nan_value("an enumeration value");
+      detail::check_enumeration_entry(it->second, i);
+      v.push_back(it->first);
+      p.push_back(it->second);
+      sum += it->second;
+    }
+    if (v.empty()) detail::throw_empty("an enumeration");
+    detail::check_enumeration_sum(sum);
+    adopt_atoms(std::move(v), std::move(p), sum);
+  }
+
+  void adopt_atoms(std::vector<T> v, std::vector<double> p, double sum) {
+    if (std::abs(sum - 1.0) > 1e-12)
+      for (double& q : p) q /= sum;
+    detail::merge_atoms(v, p);
+    values_ = std::move(v);
+    weights_ = std::move(p);
+    exact_ = true;
+    if (values_.size() == 1) weights_.clear();
+  }
+
+  template <class U>
+  friend class prob;
+
+  std::vector<T> values_;
+  std::vector<double> weights_;
+  bool exact_ = true;
+  detail::density_ptr<T> density_;
+};
+
+template <class T>
+prob(T) -> prob<T>;
+
+// probtrunc(x, eps): truncate() that returns the result (paper Table 1, line 62).
+template <class T>
+prob<T> probtrunc(prob<T> x, double eps) {
+  x.truncate(eps);
+  return x;
+}
+template <class T>
+prob<T> truncate(prob<T> x, double eps) {
+  x.truncate(eps);
+  return x;
+}
+
+} // namespace ces

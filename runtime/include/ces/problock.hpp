@@ -1,0 +1,174 @@
+// The problock engine (paper §2.3, spec §4), as the function cesc translates
+//
+//     problock (x, y; z) { body }
+//
+// into:
+//
+//     ces::problock(ces::inputs(x, y), ces::outputs(z),
+//                   [&](ces::base_t<decltype(x)>& x, ces::base_t<decltype(y)>& y,
+//                       ces::base_t<decltype(z)>& z) { body });
+//
+// Semantics, all implemented here:
+//   * inputs are any variables (a plain value is a point mass); outputs are prob<> lvalues;
+//   * the body runs once per joint draw: every combination exactly when all probabilistic
+//     sources are exact and their product support fits the exact limit, else N evaluations;
+//   * each distinct variable is one source, so the same variable named twice (or as an input
+//     and an output) is the same draw;
+//   * an input parameter is a fresh copy of its draw (changing it changes nothing outside);
+//     an output parameter starts as a draw of the output's current distribution;
+//   * each evaluation carries the product of its sources' weights; each output becomes its own
+//     prob<> from its values in all evaluations;
+//   * an exception thrown by the body propagates and leaves every output as it was.
+#pragma once
+
+#include <ces/engine.hpp>
+#include <ces/prob.hpp>
+
+#include <array>
+#include <cstddef>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace ces {
+
+template <class... In>
+std::tuple<In&...> inputs(In&... xs) {
+  return std::tuple<In&...>(xs...);
+}
+template <class... Out>
+std::tuple<prob<Out>&...> outputs(prob<Out>&... ys) {
+  return std::tuple<prob<Out>&...>(ys...);
+}
+
+namespace detail {
+
+// The per-evaluation copy of one input.
+template <class In>
+struct input_slot {
+  using type = std::remove_cv_t<In>;
+  static type& ref(type& s) { return s; }
+  static void fill(type& s, const In& x, std::size_t) { s = x; }
+};
+template <class T>
+struct input_slot<prob<T>> {
+  using type = T;
+  static T& ref(T& s) { return s; }
+  static void fill(T& s, const prob<T>& x, std::size_t i) { s = x.values()[i]; }
+};
+template <class T>
+struct input_slot<const prob<T>> : input_slot<prob<T>> {};
+template <class E, std::size_t N>
+struct input_slot<E[N]> {
+  struct type {
+    std::remove_cv_t<E> a[N];
+  };
+  static auto& ref(type& s) { return s.a; }
+  static void fill(type& s, const E (&x)[N], std::size_t) {
+    for (std::size_t i = 0; i < N; ++i) s.a[i] = x[i];
+  }
+};
+template <class E, std::size_t N>
+struct input_slot<const E[N]> : input_slot<E[N]> {};
+
+template <class In>
+using input_ref_t = decltype(input_slot<In>::ref(std::declval<typename input_slot<In>::type&>()));
+
+template <class X>
+source_desc describe(const prob<X>& x) {
+  return {x.size(), x.is_exact(), x.weights().empty() ? nullptr : x.weights().data()};
+}
+
+// Distinct probabilistic variables of a problock, keyed by address.
+struct source_table {
+  std::vector<source_desc> descs;
+  std::vector<const void*> addresses;
+  int add(const void* address, const source_desc& d) {
+    for (std::size_t i = 0; i < addresses.size(); ++i)
+      if (addresses[i] == address) return static_cast<int>(i);
+    addresses.push_back(address);
+    descs.push_back(d);
+    return static_cast<int>(descs.size() - 1);
+  }
+};
+
+template <class... In, class... Out, class Body, std::size_t... I, std::size_t... J>
+void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& body,
+                  std::index_sequence<I...>, std::index_sequence<J...>) {
+  source_table table;
+  std::array<int, sizeof...(In)> in_src{};
+  std::array<int, sizeof...(Out)> out_src{};
+  (
+      [&] {
+        using X = std::remove_reference_t<decltype(std::get<I>(ins))>;
+        if constexpr (is_prob_v<X>)
+          in_src[I] = table.add(&std::get<I>(ins), describe(std::get<I>(ins)));
+        else
+          in_src[I] = -1;
+      }(),
+      ...);
+  ((out_src[J] = table.add(&std::get<J>(outs), describe(std::get<J>(outs)))), ...);
+
+  std::tuple<typename input_slot<std::remove_reference_t<In>>::type...> slots;
+  std::tuple<std::vector<Out>...> results;
+  std::vector<double> weights;
+
+  // One evaluation: source s uses atom/sample index_of(s).
+  auto evaluate = [&](auto&& index_of) {
+    (input_slot<std::remove_reference_t<In>>::fill(
+         std::get<I>(slots), std::get<I>(ins), in_src[I] < 0 ? 0 : index_of(in_src[I])),
+     ...);
+    std::tuple<Out...> current{std::get<J>(outs).values()[index_of(out_src[J])]...};
+    body(input_slot<std::remove_reference_t<In>>::ref(std::get<I>(slots))...,
+         std::get<J>(current)...);
+    (std::get<J>(results).push_back(std::move(std::get<J>(current))), ...);
+  };
+
+  std::tuple<prob<Out>...> built;
+  if (enumerate_exactly(table.descs)) {
+    for_each_combination(table.descs, [&](const std::size_t* idx, double w) {
+      evaluate([idx](int s) { return idx[s]; });
+      weights.push_back(w);
+    });
+    ((std::get<J>(built) =
+          prob<Out>::from_weighted_atoms(std::move(std::get<J>(results)), weights)),
+     ...);
+  } else {
+    const sample_plan plan = plan_samples(table.descs);
+    const std::size_t n = plan.evaluations;
+    (std::get<J>(results).reserve(n), ...);
+    for (std::size_t k = 0; k < n; ++k)
+      evaluate([&plan, k](int s) { return plan.sources[static_cast<std::size_t>(s)].at(k); });
+    if (plan.weighted) {
+      weights.resize(n);
+      for (std::size_t k = 0; k < n; ++k) weights[k] = plan.weight_at(k);
+      if (!normalize(weights)) throw error("a problock's evaluations all have weight zero");
+    }
+    ((std::get<J>(built) = prob<Out>::from_samples(std::move(std::get<J>(results)), weights)),
+     ...);
+  }
+  // Commit only now: an exception above leaves the outputs as they were.
+  ((std::get<J>(outs) = std::move(std::get<J>(built))), ...);
+}
+
+} // namespace detail
+
+template <class... In, class... Out, class Body>
+void problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body&& body) {
+  static_assert(sizeof...(Out) > 0, "a problock needs at least one output");
+  static_assert(std::is_invocable_v<Body&, detail::input_ref_t<std::remove_reference_t<In>>...,
+                                    Out&...>,
+                "the problock body must take each input's base type and each output's base type "
+                "by reference");
+  detail::run_problock(ins, outs, body, std::index_sequence_for<In...>{},
+                       std::index_sequence_for<Out...>{});
+}
+
+// probloop is the same construct (the paper uses both names).
+template <class... In, class... Out, class Body>
+void probloop(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body&& body) {
+  problock(ins, outs, std::forward<Body>(body));
+}
+
+} // namespace ces

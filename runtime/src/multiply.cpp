@@ -1,0 +1,183 @@
+// multiply() and sampled truncation for double and vector<double> (design in multiply.hpp).
+#include <ces/engine.hpp>
+#include <ces/error.hpp>
+#include <ces/multiply.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "density.hpp"
+
+namespace ces::detail {
+namespace {
+
+constexpr double neg_inf = -std::numeric_limits<double>::infinity();
+
+// exp(lw - max) normalised; false when every log weight is -inf.
+bool weights_from_logs(std::vector<double>& lw) {
+  double m = neg_inf;
+  for (double v : lw) m = std::max(m, v);
+  if (m == neg_inf || std::isnan(m)) return false;
+  for (double& v : lw) v = std::isnan(v) ? 0.0 : std::exp(v - m);
+  return normalize(lw);
+}
+
+// The exact side's atoms, each weighted by the other side's density there.
+template <class T, class Density>
+prob<T> atoms_by_density(const prob<T>& atoms, const Density& log_q) {
+  std::vector<T> v;
+  std::vector<double> lw;
+  for (std::size_t i = 0; i < atoms.size(); ++i) {
+    const double l = std::log(atoms.weight(i)) + log_q(atoms.values()[i]);
+    if (l > neg_inf) {
+      v.push_back(atoms.values()[i]);
+      lw.push_back(l);
+    }
+  }
+  if (v.empty() || !weights_from_logs(lw)) throw_no_common_support("multiply");
+  return prob<T>::from_weighted_atoms(std::move(v), std::move(lw));
+}
+
+// x's samples reweighted by log_q; an empty optional-like result (size 0) when collapsed.
+template <class T, class Density>
+bool reweight(const prob<T>& x, const Density& log_q, std::vector<double>& w) {
+  const std::size_t n = x.size();
+  w.resize(n);
+  for (std::size_t i = 0; i < n; ++i) w[i] = std::log(x.weight(i)) + log_q(x.values()[i]);
+  if (!weights_from_logs(w)) return false;
+  return effective_sample_size(w, n) >= config().multiply_min_ess * static_cast<double>(n);
+}
+
+// Poor overlap, double: the product of the two densities on an adaptive grid, sampled afresh.
+prob<double> grid_product(const prob<double>& x, const prob<double>& y,
+                          const std::function<double(double)>& lqx,
+                          const std::function<double(double)>& lqy) {
+  constexpr std::size_t cells = 2048;
+  auto extent = [](const prob<double>& p, double& lo, double& hi) {
+    const auto [mn, mx] = std::minmax_element(p.values().begin(), p.values().end());
+    const double sd = std::sqrt(variance(p));
+    const double pad = 8.0 * std::max(sd, 1e-9 * std::max(1.0, std::abs(*mn)));
+    lo = std::min(lo, *mn - pad);
+    hi = std::max(hi, *mx + pad);
+  };
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  extent(x, lo, hi);
+  extent(y, lo, hi);
+  std::vector<double> mass(cells);
+  double width = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    width = (hi - lo) / static_cast<double>(cells);
+    for (std::size_t c = 0; c < cells; ++c) {
+      const double mid = lo + (static_cast<double>(c) + 0.5) * width;
+      mass[c] = lqx(mid) + lqy(mid);
+    }
+    if (!weights_from_logs(mass)) throw_no_common_support("multiply");
+    if (pass == 1) break;
+    // Zoom in on the cells that hold all but 1e-12 of the mass (with a margin of 2 cells).
+    std::size_t a = 0, b = cells - 1;
+    double cum = 0.0;
+    while (a < cells - 1 && cum + mass[a] < 0.5e-12) cum += mass[a++];
+    cum = 0.0;
+    while (b > a && cum + mass[b] < 0.5e-12) cum += mass[b--];
+    a = a >= 2 ? a - 2 : 0;
+    b = std::min(cells - 1, b + 2);
+    const double new_lo = lo + static_cast<double>(a) * width;
+    hi = lo + static_cast<double>(b + 1) * width;
+    lo = new_lo;
+  }
+  const std::size_t n = sample_count();
+  const auto idx = resample_indices(mass.data(), cells, n);
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k)
+    out[k] = lo + (static_cast<double>(idx[k]) + uniform01()) * width;
+  return prob<double>::from_samples(std::move(out));
+}
+
+} // namespace
+
+prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
+  if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
+  if (x.is_exact()) return atoms_by_density(x, log_density_of(y));
+  if (y.is_exact()) return atoms_by_density(y, log_density_of(x));
+  const auto lqy = log_density_of(y);
+  std::vector<double> w;
+  if (reweight(x, lqy, w)) return resample_if_degenerate(std::vector<double>(x.values()), std::move(w));
+  return grid_product(x, y, log_density_of(x), lqy);
+}
+
+prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
+                                          const prob<std::vector<double>>& y) {
+  using vec = std::vector<double>;
+  if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
+  if (x.is_exact()) return atoms_by_density(x, log_density_of(y));
+  if (y.is_exact()) return atoms_by_density(y, log_density_of(x));
+  const auto lqy = log_density_of(y);
+  std::vector<double> w;
+  if (reweight(x, lqy, w)) return resample_if_degenerate(std::vector<vec>(x.values()), std::move(w));
+  // Poor overlap: a balanced mixture of both sample sets (multiple importance sampling with the
+  // balance heuristic). A pooled point v from either set has weight
+  //   u(v) * qx(v) qy(v) / (qx(v)/2 + qy(v)/2),  u = its own set's weight / 2.
+  const auto lqx = log_density_of(x);
+  std::vector<vec> pool;
+  std::vector<double> lw;
+  auto add = [&](const prob<vec>& p) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const vec& v = p.values()[i];
+      const double a = lqx(v), b = lqy(v);
+      const double m = std::max(a, b);
+      if (m == neg_inf) continue;
+      const double log_mix = m + std::log(0.5 * std::exp(a - m) + 0.5 * std::exp(b - m));
+      pool.push_back(v);
+      lw.push_back(std::log(0.5 * p.weight(i)) + a + b - log_mix);
+    }
+  };
+  add(x);
+  add(y);
+  if (pool.empty() || !weights_from_logs(lw)) throw_no_common_support("multiply");
+  const std::size_t n = sample_count();
+  const auto idx = resample_indices(lw.data(), lw.size(), n);
+  std::vector<vec> out;
+  out.reserve(n);
+  for (auto i : idx) out.push_back(pool[i]);
+  return prob<vec>::from_samples(std::move(out));
+}
+
+namespace {
+// Drop the lowest-density eps of mass, then resample back to N.
+template <class T, class Density>
+void truncate_by_density(prob<T>& x, double eps, const Density& log_q) {
+  const std::size_t n = x.size();
+  std::vector<double> lq(n);
+  for (std::size_t i = 0; i < n; ++i) lq[i] = log_q(x.values()[i]);
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lq[a] < lq[b]; });
+  std::vector<double> w(n);
+  for (std::size_t i = 0; i < n; ++i) w[i] = x.weight(i);
+  double dropped = 0.0;
+  for (std::size_t r = 0; r + 1 < n; ++r) {
+    const std::size_t i = order[r];
+    if (dropped + w[i] > eps) break;
+    dropped += w[i];
+    w[i] = 0.0;
+  }
+  const std::size_t count = sample_count();
+  const auto idx = resample_indices(w.data(), n, count);
+  std::vector<T> out;
+  out.reserve(count);
+  for (auto i : idx) out.push_back(x.values()[i]);
+  x = prob<T>::from_samples(std::move(out));
+}
+} // namespace
+
+void truncate_sampled(prob<double>& x, double eps) { truncate_by_density(x, eps, log_density_of(x)); }
+
+void truncate_sampled(prob<std::vector<double>>& x, double eps) {
+  truncate_by_density(x, eps, log_density_of(x));
+}
+
+} // namespace ces::detail

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs everything CES needs to build, test and run on Debian 12, from Debian's packages only.
+# Run as root. Safe to run again: apt-get skips what is already installed.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+packages=(
+  cmake ninja-build g++ git
+  clang-14 libclang-14-dev llvm-14-dev      # cesc: Clang 14 libtooling
+  libeigen3-dev libfmt-dev                  # runtime
+  catch2 libbenchmark-dev                   # tests and benchmarks
+  libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
+  python3 python3-numpy gnuplot-nox         # numpy peer benchmark, figures
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
