@@ -15,7 +15,8 @@ target_compile_features(ces_runtime PUBLIC cxx_std_20)
 target_include_directories(ces_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(ces_runtime PUBLIC fmt::fmt PRIVATE Eigen3::Eigen)
+# Eigen is header-only and private: it must not appear in the installed link interface.
+target_link_libraries(ces_runtime PUBLIC fmt::fmt PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
 target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
 
 install(TARGETS ces_runtime EXPORT CESTargets

@@ -4,10 +4,29 @@ include(Catch)
 # Runtime unit and statistical tests (Catch2, one CTest test per test case).
 add_executable(ces_runtime_tests
   runtime/main.cpp
+  runtime/test_determinism.cpp
+  runtime/test_errors.cpp
+  runtime/test_exact.cpp
+  runtime/test_paper.cpp
+  runtime/test_problock.cpp
+  runtime/test_statistics.cpp
 )
 target_link_libraries(ces_runtime_tests PRIVATE ces::runtime Catch2::Catch2)
 target_compile_options(ces_runtime_tests PRIVATE -Wall -Wextra)
 catch_discover_tests(ces_runtime_tests TEST_PREFIX "runtime: ")
+
+# CES_SAMPLES and CES_SEED are read at start-up; malformed values are refused with a message.
+add_executable(ces_env_probe runtime/env_probe.cpp)
+target_link_libraries(ces_env_probe PRIVATE ces::runtime)
+add_test(NAME "runtime: CES_SAMPLES and CES_SEED are read" COMMAND ces_env_probe)
+set_tests_properties("runtime: CES_SAMPLES and CES_SEED are read" PROPERTIES
+  ENVIRONMENT "CES_SAMPLES=123;CES_SEED=77" PASS_REGULAR_EXPRESSION "^samples=123 seed=77 size=123")
+add_test(NAME "runtime: a malformed CES_SAMPLES is refused" COMMAND ces_env_probe)
+set_tests_properties("runtime: a malformed CES_SAMPLES is refused" PROPERTIES
+  ENVIRONMENT "CES_SAMPLES=12abc" WILL_FAIL TRUE)
+add_test(NAME "runtime: a malformed CES_SAMPLES names the variable" COMMAND ces_env_probe)
+set_tests_properties("runtime: a malformed CES_SAMPLES names the variable" PROPERTIES
+  ENVIRONMENT "CES_SAMPLES=12abc" PASS_REGULAR_EXPRESSION "error: CES_SAMPLES='12abc' is not a whole number")
 
 # The installed package, used by a separate project (as fmt's find-package test does).
 add_test(NAME "package: install"

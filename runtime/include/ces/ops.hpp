@@ -72,12 +72,9 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
   if (a.access_kind() == kind::linear && a.offset() == 0 && b.access_kind() == kind::linear) {
     // Split at the wrap of b's offset: two straight loops the compiler can vectorise.
     const std::size_t off = b.offset();
-    const T* xp = xv.data();
-    const U* yp = yv.data();
-    R* op = out.data();
     const std::size_t first = n - off;
-    for (std::size_t k = 0; k < first; ++k) op[k] = f(xp[k], yp[k + off]);
-    for (std::size_t k = first; k < n; ++k) op[k] = f(xp[k], yp[k - first]);
+    for (std::size_t k = 0; k < first; ++k) out[k] = f(xv[k], yv[k + off]);
+    for (std::size_t k = first; k < n; ++k) out[k] = f(xv[k], yv[k - first]);
   } else {
     for (std::size_t k = 0; k < n; ++k) out[k] = f(xv[a.at(k)], yv[b.at(k)]);
   }

@@ -241,6 +241,14 @@ public:
     if constexpr (std::is_floating_point_v<T>)
       for (const T& v : values)
         if (std::isnan(v)) detail::throw_nan_value("a sample");
+    if constexpr (std::equality_comparable<T>) {
+      // All samples equal: the point mass, exactly (`y = x; y = y - x;` in a problock).
+      const T& first = values.front();
+      if (std::all_of(values.begin() + 1, values.end(), [&](const T& v) { return v == first; })) {
+        r.values_.assign(1, first);
+        return r;
+      }
+    }
     r.values_ = std::move(values);
     r.weights_ = std::move(weights);
     r.exact_ = false;

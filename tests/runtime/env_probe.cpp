@@ -1,0 +1,15 @@
+// Prints what the runtime read from CES_SAMPLES and CES_SEED (tested by CTest with both set).
+#include <ces/ces.hpp>
+
+#include <cstdio>
+
+int main() {
+  try {
+    std::printf("samples=%zu seed=%llu size=%zu\n", ces::config().samples,
+                static_cast<unsigned long long>(ces::current_seed()), ces::UNIFORM1D(0, 1).size());
+    return 0;
+  } catch (const ces::error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
