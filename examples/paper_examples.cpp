@@ -3,8 +3,10 @@
 #include <ces/ces.hpp>
 
 #include <fmt/core.h>
+#include <fmt/format.h>
 
-int main() {
+namespace {
+void run() {
   using namespace ces;
 
   // §2.1: conversion to a plain value is the expectation.
@@ -18,14 +20,14 @@ int main() {
   fmt::print("type-I  x * y:                           {}\n", x * y);
   fmt::print("type-II multiply(x, y):                  {}\n", multiply(x, y));
 
-  // §2.3: the problock.
+  // §2.3: the problock. The paper's stated result needs `x < 3.5` (docs/paper-errata.md).
   prob<int> a = {{3, 0.4}, {4, 0.6}};
   prob<int> b = {{6, 0.2}, {7, 0.8}};
   prob<int> z;
   problock(inputs(a, b), outputs(z), [&](int& a, int& b, int& z) {
-    if (a > 3.5) z = 0; else z = b;
+    if (a < 3.5) z = 0; else z = b;
   });
-  fmt::print("problock (x, y; z) {{ if (x > 3.5) ... }}: {}\n", z);
+  fmt::print("problock (x, y; z) {{ if (x < 3.5) ... }}: {}\n", z);
 
   // §2.3: dependence inside a problock, independence outside.
   prob<int> d = {{10, 0.4}, {20, 0.6}};
@@ -44,4 +46,15 @@ int main() {
   prob<double> n = NORMAL1D(0.0, 1.0);
   prob<double> s = u + n;
   fmt::print("UNIFORM1D(0, 1) + NORMAL1D(0, 1):        {}\n", s);
+}
+} // namespace
+
+int main() {
+  try {
+    run();
+    return 0;
+  } catch (const ces::error& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
 }

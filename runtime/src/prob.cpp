@@ -47,6 +47,11 @@ void throw_division_by_zero(const char* op) {
   throw error(fmt::format("integer '{}' by a value that can be zero", op));
 }
 
+void throw_nan_result() {
+  throw error("an operation on a distribution produced NaN (for example sqrt or log of a "
+              "negative value, or 0/0); decide on the domain first, in a problock");
+}
+
 void throw_bad_quantile(double q) {
   throw error(fmt::format("quantile: q = {} is outside [0, 1]", q));
 }

@@ -69,6 +69,20 @@ TEST_CASE("bad arguments to truncate, quantile and integer division", "[errors]"
   CHECK_NOTHROW(10.0 / prob<double>(a)); // floating point division follows IEEE
 }
 
+TEST_CASE("operations that produce NaN are refused", "[errors]") {
+  prob<double> a = {{-1.0, 0.5}, {4.0, 0.5}};
+  CHECK_THROWS_WITH(sqrt(a), Contains("produced NaN"));
+  CHECK_THROWS_WITH(a * (0.0 / 0.0 + a), Contains("NaN"));
+  ces_test::sampling s(1000);
+  CHECK_THROWS_WITH(log(NORMAL1D(0.0, 1.0)), Contains("produced NaN"));
+  CHECK_THROWS_WITH(NORMAL1D(0.0, 1.0) * (UNIFORM1D(0.0, 1.0) * std::numeric_limits<double>::infinity() - std::numeric_limits<double>::infinity()),
+                    Contains("NaN"));
+  prob<double> x = NORMAL1D(0.0, 1.0), y;
+  CHECK_THROWS_WITH(problock(inputs(x), outputs(y), [&](double& x, double& y) { y = std::sqrt(x); }),
+                    Contains("NaN"));
+  CHECK(y.is_exact()); // unchanged
+}
+
 TEST_CASE("a sample count of zero is refused when a value is sampled", "[errors]") {
   ces_test::sampling s(1000);
   ces::config().samples = 0;

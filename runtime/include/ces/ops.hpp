@@ -34,13 +34,18 @@ auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
   const auto& xv = x.values();
   std::vector<R> out;
   out.reserve(xv.size());
-  for (const T& v : xv) out.push_back(f(v));
+  bool nan_seen = false;
+  for (const T& v : xv) {
+    out.push_back(f(v));
+    nan_seen |= is_nan_value(out.back());
+  }
+  if (nan_seen) throw_nan_result();
   if (x.is_exact()) {
     std::vector<double> p(xv.size());
     for (std::size_t i = 0; i < xv.size(); ++i) p[i] = x.weight(i);
     return prob<R>::from_weighted_atoms(std::move(out), std::move(p));
   }
-  return prob<R>::from_samples(std::move(out), x.weights());
+  return prob<R>::from_checked_samples(std::move(out), x.weights());
 }
 
 // combine: f on independent draws of x and y.
@@ -66,6 +71,7 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
   const sample_plan plan = plan_samples(src);
   const std::size_t n = plan.evaluations;
   std::vector<R> out(n);
+  bool nan_seen = false;
   const auto& a = plan.sources[0];
   const auto& b = plan.sources[1];
   using kind = source_access::kind;
@@ -73,18 +79,19 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
     // Split at the wrap of b's offset: two straight loops the compiler can vectorise.
     const std::size_t off = b.offset();
     const std::size_t first = n - off;
-    for (std::size_t k = 0; k < first; ++k) out[k] = f(xv[k], yv[k + off]);
-    for (std::size_t k = first; k < n; ++k) out[k] = f(xv[k], yv[k - first]);
+    for (std::size_t k = 0; k < first; ++k) nan_seen |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
+    for (std::size_t k = first; k < n; ++k) nan_seen |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
   } else {
-    for (std::size_t k = 0; k < n; ++k) out[k] = f(xv[a.at(k)], yv[b.at(k)]);
+    for (std::size_t k = 0; k < n; ++k) nan_seen |= is_nan_value(out[k] = f(xv[a.at(k)], yv[b.at(k)]));
   }
+  if (nan_seen) throw_nan_result();
   std::vector<double> w;
   if (plan.weighted) {
     w.resize(n);
     for (std::size_t k = 0; k < n; ++k) w[k] = plan.weight_at(k);
     if (!normalize(w)) throw error("a type-I operation produced weights that sum to zero");
   }
-  return prob<R>::from_samples(std::move(out), std::move(w));
+  return prob<R>::from_checked_samples(std::move(out), std::move(w));
 }
 
 // A plain operand of a mixed operation: anything but a prob<> or a stream (so that

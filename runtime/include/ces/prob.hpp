@@ -95,6 +95,7 @@ void check_enumeration_entry(double p, std::size_t index);
 void check_enumeration_sum(double sum);
 [[noreturn]] void throw_nan_value(const char* where);
 [[noreturn]] void throw_empty(const char* where);
+[[noreturn]] void throw_nan_result();
 void check_weights(const std::vector<double>& w, std::size_t n, const char* where);
 
 // Merge equal values of an atom list, drop zero-probability atoms, sort when T is ordered.
@@ -228,19 +229,29 @@ public:
     double sum = 0.0;
     for (double w : weights) sum += w;
     if (values.empty() || !(sum > 0.0)) detail::throw_empty("an exact result");
+    if constexpr (std::is_floating_point_v<T>)
+      for (const T& v : values)
+        if (std::isnan(v)) detail::throw_nan_result();
     r.adopt_atoms(std::move(values), std::move(weights), sum);
     return r;
   }
 
-  // N weighted samples (weights empty: all equal). Weights are normalised here.
+  // N weighted samples (weights empty: all equal). The values are checked for NaN.
   static prob from_samples(std::vector<T> values, std::vector<double> weights = {},
                            detail::density_ptr<T> density = {}) {
-    prob r(raw_tag{});
-    if (values.empty()) detail::throw_empty("a sampled distribution");
-    detail::check_weights(weights, values.size(), "samples");
     if constexpr (std::is_floating_point_v<T>)
       for (const T& v : values)
         if (std::isnan(v)) detail::throw_nan_value("a sample");
+    return from_checked_samples(std::move(values), std::move(weights), std::move(density));
+  }
+
+  // The same for values the caller has already checked for NaN (the engines check inside
+  // their loops, where it costs nothing).
+  static prob from_checked_samples(std::vector<T> values, std::vector<double> weights = {},
+                                   detail::density_ptr<T> density = {}) {
+    prob r(raw_tag{});
+    if (values.empty()) detail::throw_empty("a sampled distribution");
+    detail::check_weights(weights, values.size(), "samples");
     if constexpr (std::equality_comparable<T>) {
       // All samples equal: the point mass, exactly (`y = x; y = y - x;` in a problock).
       const T& first = values.front();

@@ -1,0 +1,111 @@
+// ces::run_program: the common flags of spec §6, parsed with CLI11.
+#include <ces/config.hpp>
+#include <ces/error.hpp>
+#include <ces/program.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace ces {
+namespace {
+
+std::vector<std::string>& program_args() {
+  static std::vector<std::string> a;
+  return a;
+}
+bool& training_flag() {
+  static bool on = false;
+  return on;
+}
+
+std::string program_name(int argc, char** argv) {
+  if (argc < 1 || !argv[0]) return "program";
+  std::string n = argv[0];
+  if (auto s = n.find_last_of('/'); s != std::string::npos) n = n.substr(s + 1);
+  return n;
+}
+
+// 0: run the program; 1: exit 0 (help); 2: exit 2 (bad flags).
+int parse_flags(int argc, char** argv) {
+  const std::string name = program_name(argc, argv);
+  std::vector<std::string> ours;
+  program_args().clear();
+  bool rest = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!rest && std::strcmp(argv[i], "--") == 0) {
+      rest = true;
+      continue;
+    }
+    (rest ? program_args() : ours).push_back(argv[i]);
+  }
+  CLI::App app{"A CES program. Flags common to all CES programs:", name};
+  app.footer("Arguments after `--` are the program's own (ces::args()).");
+  std::uint64_t seed_value = 0;
+  std::size_t samples = 0;
+  bool train = false;
+  auto* seed_opt = app.add_option("--seed", seed_value, "seed of the random engine (same seed: same output)");
+  auto* samples_opt = app.add_option("--samples", samples, "samples per sampled distribution")
+                          ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
+  app.add_flag("--train", train, "training mode: .train() updates the approximators");
+  std::vector<std::string> reversed(ours.rbegin(), ours.rend());
+  try {
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 1;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: error: %s (see %s --help)\n", name.c_str(), e.what(), name.c_str());
+    return 2;
+  }
+  if (*samples_opt) config().samples = samples;
+  if (*seed_opt) seed(seed_value);
+  set_training(train);
+  return 0;
+}
+
+template <class F>
+int guarded(const std::string& name, F f) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+}
+
+} // namespace
+
+int run_program(int argc, char** argv, int (*user_main)()) {
+  const int p = parse_flags(argc, argv);
+  if (p) return p == 1 ? 0 : 2;
+  return guarded(program_name(argc, argv), [&] { return user_main(); });
+}
+
+int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
+  const int p = parse_flags(argc, argv);
+  if (p) return p == 1 ? 0 : 2;
+  static std::vector<std::string> storage;
+  static std::vector<char*> pointers;
+  storage.assign(1, argc > 0 && argv[0] ? argv[0] : "program");
+  for (const std::string& a : program_args()) storage.push_back(a);
+  pointers.clear();
+  for (std::string& s : storage) pointers.push_back(s.data());
+  pointers.push_back(nullptr);
+  return guarded(program_name(argc, argv),
+                 [&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
+}
+
+const std::vector<std::string>& args() { return program_args(); }
+
+bool training() { return training_flag(); }
+void set_training(bool on) { training_flag() = on; }
+
+} // namespace ces
