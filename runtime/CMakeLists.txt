@@ -7,6 +7,7 @@ add_library(ces_runtime
   src/library.cpp
   src/multiply.cpp
   src/prob.cpp
+  src/program.cpp
 )
 add_library(ces::runtime ALIAS ces_runtime)
 set_target_properties(ces_runtime PROPERTIES OUTPUT_NAME ces EXPORT_NAME runtime
@@ -23,3 +24,10 @@ install(TARGETS ces_runtime EXPORT CESTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ces DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Parts of the runtime that grow in their own folders add their sources here.
+foreach(part sim learn)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake")
+    include("${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake")
+  endif()
+endforeach()

@@ -41,6 +41,13 @@ add_test(NAME "package: consumer builds and runs"
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 
+# Tests of runtime parts that live in their own folders.
+foreach(part sim learn)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")
   add_subdirectory(translate)
