@@ -14,3 +14,4 @@
 #include <ces/ops.hpp>
 #include <ces/prob.hpp>
 #include <ces/problock.hpp>
+#include <ces/program.hpp>

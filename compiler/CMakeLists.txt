@@ -1,0 +1,45 @@
+# cesc — the CES -> C++20 compiler (a Clang 14 libtooling front end).
+#   cesc_lib : lexer pass (raw clang::Lexer), emitter (text + source map), semantic pass (Clang AST),
+#              diagnostics; no global state.
+#   cesc     : the thin command-line driver (CLI11).
+# LLVMConfig.cmake runs C compile checks (FFI, terminfo).
+enable_language(C)
+find_package(LLVM 14 REQUIRED CONFIG)
+find_package(Clang REQUIRED CONFIG HINTS "${LLVM_INSTALL_PREFIX}/lib/cmake/clang")
+find_package(CLI11 CONFIG REQUIRED)
+
+# Clang's resource directory (builtin headers such as stddef.h) for the analysis parse.
+set(CESC_CLANG_RESOURCE_DIR "${LLVM_LIBRARY_DIR}/clang/${LLVM_PACKAGE_VERSION}" CACHE PATH
+    "Clang resource directory cesc uses when none is found next to the executable")
+
+add_library(cesc_lib STATIC
+  src/source.cpp
+  src/lexpass.cpp
+  src/emitter.cpp
+  src/sema.cpp
+  src/translate.cpp
+)
+target_include_directories(cesc_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(cesc_lib SYSTEM PUBLIC ${LLVM_INCLUDE_DIRS} ${CLANG_INCLUDE_DIRS})
+target_compile_definitions(cesc_lib PUBLIC ${LLVM_DEFINITIONS})
+# LLVM is built without RTTI; classes derived from Clang's need the same.
+target_compile_options(cesc_lib PRIVATE -fno-rtti -Wall -Wextra)
+target_compile_definitions(cesc_lib PRIVATE
+  CESC_DEFAULT_RESOURCE_DIR="${CESC_CLANG_RESOURCE_DIR}"
+  CESC_SOURCE_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include"
+  CESC_INSTALL_INCLUDE_REL="${CMAKE_INSTALL_INCLUDEDIR}"
+  CESC_INSTALL_BIN_REL="${CMAKE_INSTALL_BINDIR}")
+# The shared libclang-cpp and libLLVM link in seconds; the static component libraries do not.
+target_link_libraries(cesc_lib PUBLIC clang-cpp LLVM)
+
+add_executable(cesc tools/cesc.cpp)
+add_executable(ces::cesc ALIAS cesc)
+target_link_libraries(cesc PRIVATE cesc_lib CLI11::CLI11)
+target_compile_options(cesc PRIVATE -Wall -Wextra)
+set_target_properties(cesc PROPERTIES EXPORT_NAME cesc)
+
+install(TARGETS cesc EXPORT CESTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/cmake/CESCompiler.cmake DESTINATION ${CES_INSTALL_CMAKEDIR})
+
+# add_ces_executable() for the project's own examples and tests.
+include(${PROJECT_SOURCE_DIR}/cmake/CESCompiler.cmake)

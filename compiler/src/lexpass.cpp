@@ -1,0 +1,400 @@
+// The lexer pass: Clang's Lexer in raw mode over the .ces text.
+//
+// Raw mode gives comments, string literals (also raw strings) and character literals as single
+// tokens (comments are skipped), so a `problock` inside any of them is never seen. Preprocessor
+// lines (with their continuations) are skipped as a whole: a macro whose replacement text
+// contains `problock` is not rewritten (docs/compiler.md: the keyword must be written literally).
+#include <cesc/cesc.hpp>
+
+#include <clang/Basic/IdentifierTable.h>
+#include <clang/Basic/LangOptions.h>
+#include <clang/Basic/SourceLocation.h>
+#include <clang/Lex/Lexer.h>
+
+#include <string>
+#include <vector>
+
+namespace cesc {
+namespace {
+
+struct Tok {
+  clang::tok::TokenKind kind;
+  std::size_t offset;
+  std::size_t length;
+  std::string_view text;  // the spelling
+  bool is(clang::tok::TokenKind k) const { return kind == k; }
+  bool isIdent() const { return kind == clang::tok::raw_identifier; }
+  bool isIdent(std::string_view s) const { return isIdent() && text == s; }
+  std::size_t end() const { return offset + length; }
+};
+
+clang::LangOptions cxxLangOptions() {
+  clang::LangOptions lo;
+  lo.CPlusPlus = lo.CPlusPlus11 = lo.CPlusPlus14 = lo.CPlusPlus17 = lo.CPlusPlus20 = 1;
+  lo.LineComment = 1;
+  lo.Bool = 1;
+  lo.Digraphs = 1;
+  lo.CXXOperatorNames = 1;
+  return lo;
+}
+
+// All tokens outside preprocessor lines.
+std::vector<Tok> tokenize(std::string_view text, const clang::LangOptions& lo) {
+  std::vector<Tok> toks;
+  // The raw lexer needs a NUL after the buffer: copy once.
+  std::string buf(text);
+  const char* begin = buf.c_str();
+  const clang::SourceLocation base = clang::SourceLocation::getFromRawEncoding(1);
+  clang::Lexer lexer(base, lo, begin, begin, begin + buf.size());
+  lexer.SetCommentRetentionState(false);
+  clang::Token t;
+  bool inDirective = false;
+  for (;;) {
+    lexer.LexFromRawLexer(t);
+    if (t.is(clang::tok::eof)) break;
+    if (t.isAtStartOfLine()) inDirective = false;
+    if (t.is(clang::tok::hash) && t.isAtStartOfLine()) inDirective = true;
+    if (t.is(clang::tok::hashhash) && t.isAtStartOfLine()) inDirective = true;
+    if (inDirective) continue;
+    const std::size_t off = t.getLocation().getRawEncoding() - base.getRawEncoding();
+    toks.push_back(Tok{t.getKind(), off, t.getLength(), text.substr(off, t.getLength())});
+  }
+  return toks;
+}
+
+class Parser {
+public:
+  Parser(std::string_view text, LexResult& r)
+      : text_(text), r_(r), lo_(cxxLangOptions()), idents_(lo_), toks_(tokenize(text, lo_)) {}
+
+  void run() {
+    struct Open {
+      int kind;  // 0 other, 1 problock, 2 main
+      int block;
+    };
+    std::vector<Open> stack;
+    std::vector<std::size_t> pendingBlockBrace;  // token index of a problock's '{' -> block
+    std::vector<int> pendingBlock;
+    std::size_t mainBrace = npos;
+    for (std::size_t i = 0; i < toks_.size(); ++i) {
+      const Tok& t = toks_[i];
+      if (t.is(clang::tok::l_brace)) {
+        Open o{0, -1};
+        if (!pendingBlockBrace.empty() && pendingBlockBrace.back() == i) {
+          o = Open{1, pendingBlock.back()};
+          pendingBlockBrace.pop_back();
+          pendingBlock.pop_back();
+        } else if (i == mainBrace) {
+          o = Open{2, -1};
+        }
+        stack.push_back(o);
+        continue;
+      }
+      if (t.is(clang::tok::r_brace)) {
+        if (stack.empty()) continue;  // unbalanced: Clang reports it
+        Open o = stack.back();
+        stack.pop_back();
+        if (o.kind == 1) r_.problocks[static_cast<std::size_t>(o.block)].closeBrace = t.offset;
+        if (o.kind == 2) {
+          r_.main.closeBrace = t.offset;
+          r_.main.lastTokenEnd = toks_[i - 1].end();
+        }
+        continue;
+      }
+      if ((t.isIdent("problock") || t.isIdent("probloop")) && next(i).is(clang::tok::l_paren) &&
+          startsStatement(i)) {
+        int parent = -1;
+        for (auto it = stack.rbegin(); it != stack.rend(); ++it)
+          if (it->kind == 1) {
+            parent = it->block;
+            break;
+          }
+        std::size_t brace = 0;
+        ProblockInfo info;
+        if (parseHeader(i, info, brace)) {
+          info.parent = parent;
+          r_.problocks.push_back(info);
+          pendingBlockBrace.push_back(brace);
+          pendingBlock.push_back(static_cast<int>(r_.problocks.size() - 1));
+          i = brace - 1;  // the '{' is handled by the next iteration
+        }
+        continue;
+      }
+      if (t.isIdent("main") && stack.empty() && !r_.main.found && next(i).is(clang::tok::l_paren) &&
+          !afterMemberOrScope(i))
+        parseMain(i, mainBrace);
+    }
+    for (const Open& o : stack)
+      if (o.kind == 1) {
+        const ProblockInfo& b = r_.problocks[static_cast<std::size_t>(o.block)];
+        error(b.keywordOffset, "the body of this " + b.keyword + " is never closed: expected '}'");
+      }
+  }
+
+private:
+  const Tok& next(std::size_t i) const {
+    static const Tok eof{clang::tok::eof, 0, 0, {}};
+    return i + 1 < toks_.size() ? toks_[i + 1] : eof;
+  }
+  bool afterMemberOrScope(std::size_t i) const {
+    if (i == 0) return false;
+    const Tok& p = toks_[i - 1];
+    return p.is(clang::tok::period) || p.is(clang::tok::arrow) || p.is(clang::tok::coloncolon) ||
+           p.is(clang::tok::tilde);
+  }
+  // A problock is a statement: at the start of the file or after ; { } ) : else do.
+  // Anything else (t.problock(...), int problock(int), ces::problock(...)) is a plain name.
+  bool startsStatement(std::size_t i) const {
+    if (i == 0) return true;
+    const Tok& p = toks_[i - 1];
+    return p.is(clang::tok::semi) || p.is(clang::tok::l_brace) || p.is(clang::tok::r_brace) ||
+           p.is(clang::tok::r_paren) || p.is(clang::tok::colon) || p.isIdent("else") ||
+           p.isIdent("do");
+  }
+  std::size_t offsetOf(std::size_t i) const {
+    return i < toks_.size() ? toks_[i].offset : text_.size();
+  }
+  void error(std::size_t off, std::string msg) {
+    r_.messages.push_back(LocatedMessage{off, Severity::Error, std::move(msg)});
+  }
+  std::string describe(std::size_t i) const {
+    if (i >= toks_.size()) return "the end of the file";
+    return "'" + std::string(toks_[i].text) + "'";
+  }
+  bool isKeyword(std::string_view name) {
+    return idents_.get(llvm::StringRef(name.data(), name.size())).isKeyword(lo_);
+  }
+
+  // problock ( [name {, name}] ; name {, name} ) {
+  bool parseHeader(std::size_t kw, ProblockInfo& info, std::size_t& brace) {
+    info.keyword = std::string(toks_[kw].text);
+    info.keywordOffset = toks_[kw].offset;
+    const std::string what = "the " + info.keyword + " header";
+    std::size_t j = kw + 2;
+    auto name = [&](std::vector<HeaderName>& list, const char* role) -> bool {
+      if (j >= toks_.size()) {
+        error(offsetOf(j), "expected a variable name in " + what + ", found the end of the file");
+        return false;
+      }
+      const Tok& t = toks_[j];
+      if (!t.isIdent()) {
+        error(t.offset, "expected a variable name in " + what + ", found " + describe(j));
+        return false;
+      }
+      if (isKeyword(t.text)) {
+        error(t.offset, "'" + std::string(t.text) + "' is not a variable name; " + what +
+                            " lists variables: (inputs; outputs)");
+        return false;
+      }
+      for (const HeaderName& h : list)
+        if (h.name == t.text) {
+          error(t.offset, "'" + std::string(t.text) + "' is listed twice among the " +
+                              info.keyword + "'s " + role);
+          return false;
+        }
+      list.push_back(HeaderName{std::string(t.text), t.offset});
+      ++j;
+      return true;
+    };
+    auto notAName = [&](std::size_t at) {
+      // x.y, x[i], f(x), x->y: only plain variable names may be listed
+      error(toks_[at].offset, "expected ',' or ';' after '" + std::string(toks_[at - 1].text) +
+                                  "' in " + what + "; only variable names can be listed");
+    };
+    // inputs
+    if (j < toks_.size() && toks_[j].is(clang::tok::semi)) {
+      ++j;
+    } else {
+      for (;;) {
+        if (!name(info.inputs, "inputs")) return false;
+        if (j >= toks_.size()) {
+          error(offsetOf(j), "unexpected end of file in " + what);
+          return false;
+        }
+        if (toks_[j].is(clang::tok::comma)) {
+          ++j;
+          continue;
+        }
+        if (toks_[j].is(clang::tok::semi)) {
+          ++j;
+          break;
+        }
+        if (toks_[j].is(clang::tok::r_paren)) {
+          error(toks_[j].offset, what + " needs ';' between its inputs and its outputs: " +
+                                     info.keyword + " (inputs; outputs)");
+          return false;
+        }
+        notAName(j);
+        return false;
+      }
+    }
+    // outputs
+    if (j < toks_.size() && toks_[j].is(clang::tok::r_paren)) {
+      error(toks_[j].offset, "a " + info.keyword + " needs at least one output variable after ';'");
+      return false;
+    }
+    for (;;) {
+      if (!name(info.outputs, "outputs")) return false;
+      if (j >= toks_.size()) {
+        error(offsetOf(j), "unexpected end of file in " + what);
+        return false;
+      }
+      if (toks_[j].is(clang::tok::comma)) {
+        ++j;
+        continue;
+      }
+      if (toks_[j].is(clang::tok::r_paren)) {
+        ++j;
+        break;
+      }
+      if (toks_[j].is(clang::tok::semi)) {
+        error(toks_[j].offset, what + " has more than one ';': " + info.keyword +
+                                   " (inputs; outputs)");
+        return false;
+      }
+      notAName(j);
+      return false;
+    }
+    if (j >= toks_.size() || !toks_[j].is(clang::tok::l_brace)) {
+      error(offsetOf(j), "expected '{' after " + what + ", found " + describe(j));
+      return false;
+    }
+    info.openBrace = toks_[j].offset;
+    brace = j;
+    return true;
+  }
+
+  void parseMain(std::size_t i, std::size_t& mainBrace) {
+    bool needsType = false;
+    if (i == 0) {
+      needsType = true;
+    } else {
+      const Tok& p = toks_[i - 1];
+      if (p.is(clang::tok::semi) || p.is(clang::tok::r_brace))
+        needsType = true;
+      else if (!(p.isIdent("int") || p.isIdent("auto")))
+        return;  // not the program's main (e.g. a variable or a member named main)
+    }
+    // the parameter list
+    std::size_t j = i + 1;
+    int depth = 0;
+    std::size_t close = npos;
+    for (; j < toks_.size(); ++j) {
+      if (toks_[j].is(clang::tok::l_paren)) ++depth;
+      if (toks_[j].is(clang::tok::r_paren) && --depth == 0) {
+        close = j;
+        break;
+      }
+    }
+    if (close == npos) return;
+    const bool params = close > i + 2 && !(close == i + 3 && toks_[i + 2].isIdent("void"));
+    // up to the body's '{' or a ';' (a declaration)
+    std::size_t k = close + 1;
+    for (; k < toks_.size(); ++k)
+      if (toks_[k].is(clang::tok::l_brace) || toks_[k].is(clang::tok::semi)) break;
+    if (k >= toks_.size()) return;
+    r_.main.found = true;
+    r_.main.nameOffset = toks_[i].offset;
+    r_.main.needsReturnType = needsType;
+    r_.main.hasParameters = params;
+    if (toks_[k].is(clang::tok::l_brace)) {
+      r_.main.hasBody = true;
+      mainBrace = k;
+    }
+  }
+
+  std::string_view text_;
+  LexResult& r_;
+  clang::LangOptions lo_;
+  clang::IdentifierTable idents_;
+  std::vector<Tok> toks_;
+};
+
+} // namespace
+
+LexResult lexPass(std::string_view text) {
+  LexResult r;
+  Parser p(text, r);
+  p.run();
+  return r;
+}
+
+LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
+  (void)src;
+  LexEdits le;
+  auto synth = [](std::string s, std::size_t anchor) { return Piece{std::move(s), false, anchor}; };
+  auto copy = [](const std::string& s, std::size_t at) { return Piece{s, true, at}; };
+  for (const ProblockInfo& b : lex.problocks) {
+    Edit e;
+    e.begin = b.keywordOffset;
+    e.end = b.openBrace + 1;
+    LexEdits::HeaderPieces hp;
+    auto isOutput = [&](const std::string& n) {
+      for (const HeaderName& o : b.outputs)
+        if (o.name == n) return true;
+      return false;
+    };
+    std::vector<const HeaderName*> ins;
+    for (const HeaderName& h : b.inputs)
+      if (!isOutput(h.name)) ins.push_back(&h);
+    e.pieces.push_back(synth("::ces::" + b.keyword + "(::ces::inputs(", b.keywordOffset));
+    for (std::size_t k = 0; k < ins.size(); ++k) {
+      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
+      hp.inputNames.push_back(e.pieces.size());
+      hp.inputNameText.push_back(ins[k]->name);
+      e.pieces.push_back(copy(ins[k]->name, ins[k]->offset));
+    }
+    e.pieces.push_back(synth("), ::ces::outputs(", b.keywordOffset));
+    for (std::size_t k = 0; k < b.outputs.size(); ++k) {
+      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
+      hp.outputNames.push_back(e.pieces.size());
+      hp.outputNameText.push_back(b.outputs[k].name);
+      e.pieces.push_back(copy(b.outputs[k].name, b.outputs[k].offset));
+    }
+    e.pieces.push_back(synth("), ", b.keywordOffset));
+    hp.lambda = e.pieces.size();
+    e.pieces.push_back(synth("[&](", b.keywordOffset));
+    std::vector<const HeaderName*> params = ins;
+    for (const HeaderName& o : b.outputs) params.push_back(&o);
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      e.pieces.push_back(synth(k ? ", ::ces::base_t<decltype(" : "::ces::base_t<decltype(",
+                               b.keywordOffset));
+      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
+      e.pieces.push_back(synth(")>& ", b.keywordOffset));
+      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
+    }
+    e.pieces.push_back(synth(") ", b.keywordOffset));
+    hp.brace = e.pieces.size();
+    e.pieces.push_back(copy("{", b.openBrace));
+    le.headerEdit.push_back(le.edits.size());
+    le.edits.push_back(std::move(e));
+    le.pieces.push_back(std::move(hp));
+
+    Edit end;
+    end.begin = b.closeBrace;
+    end.end = b.closeBrace + 1;
+    end.pieces.push_back(copy("}", b.closeBrace));
+    end.pieces.push_back(synth(");", b.closeBrace));
+    le.endEdit.push_back(le.edits.size());
+    le.edits.push_back(std::move(end));
+  }
+  if (lex.main.found) {
+    Edit e;
+    e.begin = lex.main.nameOffset;
+    e.end = lex.main.nameOffset + 4;
+    e.pieces.push_back(
+        synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain, lex.main.nameOffset));
+    le.edits.push_back(std::move(e));
+    if (lex.main.hasBody) {
+      // Flowing off the end of main returns 0; of any other function it does not.
+      Edit r;
+      r.begin = r.end = lex.main.lastTokenEnd;
+      r.order = 100;  // after a lifted if that ends at the same place
+      r.pieces.push_back(synth(" return 0;", lex.main.closeBrace));
+      le.edits.push_back(std::move(r));
+    }
+  }
+  return le;
+}
+
+} // namespace cesc

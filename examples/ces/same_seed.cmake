@@ -1,0 +1,13 @@
+# Runs EXE twice with --seed 42 and once with --seed 43: the first two outputs must be identical.
+execute_process(COMMAND "${EXE}" --seed 42 --samples 500 OUTPUT_VARIABLE a RESULT_VARIABLE ra)
+execute_process(COMMAND "${EXE}" --seed 42 --samples 500 OUTPUT_VARIABLE b RESULT_VARIABLE rb)
+execute_process(COMMAND "${EXE}" --seed 43 --samples 500 OUTPUT_VARIABLE c RESULT_VARIABLE rc)
+if(NOT ra EQUAL 0 OR NOT rb EQUAL 0 OR NOT rc EQUAL 0)
+  message(FATAL_ERROR "the program failed: ${ra} ${rb} ${rc}")
+endif()
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "same seed, different output:\n${a}\n---\n${b}")
+endif()
+if(a STREQUAL c)
+  message(FATAL_ERROR "different seeds gave the same output (is --seed ignored?):\n${a}")
+endif()
