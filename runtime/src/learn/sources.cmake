@@ -1,0 +1,13 @@
+# The numeric layer of learning (spec §5): the shipped approximator kinds, the Adam optimiser and
+# weight files. Included from runtime/CMakeLists.txt; Eigen and nlohmann-json stay private (they
+# are header-only and must not appear in the installed package's link interface).
+find_package(nlohmann_json 3 REQUIRED)
+
+target_sources(ces_runtime PRIVATE
+  # --- learning sources (add further src/learn files here) ---
+  ${CMAKE_CURRENT_LIST_DIR}/approximators.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/optimizer.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/weights.cpp
+  # --- end of learning sources ---
+)
+target_link_libraries(ces_runtime PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -1,0 +1,30 @@
+# Tests of the learning layer (spec §5): approximator kinds, the optimiser, weight files.
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+# The weight-file tests read and craft files with nlohmann-json too.
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(ces_learn_tests
+  # --- ces_learn_tests sources (add further test_*.cpp files here) ---
+  main.cpp
+  test_approximators.cpp
+  test_optimizer.cpp
+  test_weights.cpp
+  # --- end of ces_learn_tests sources ---
+)
+target_link_libraries(ces_learn_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_options(ces_learn_tests PRIVATE -Wall -Wextra)
+catch_discover_tests(ces_learn_tests TEST_PREFIX "learn: ")
+
+# A real crash during a save: a child process saves a large weight set over and over and is
+# killed with SIGKILL at varying moments; the file must always load as one complete save.
+add_executable(ces_learn_kill_save kill_save.cpp)
+target_link_libraries(ces_learn_kill_save PRIVATE ces::runtime)
+target_compile_options(ces_learn_kill_save PRIVATE -Wall -Wextra)
+add_test(NAME "learn: a save killed mid-way leaves the old or the new complete file"
+         COMMAND ces_learn_kill_save ${CMAKE_CURRENT_BINARY_DIR}/kill_save_dir)
+set_tests_properties("learn: a save killed mid-way leaves the old or the new complete file"
+                     PROPERTIES TIMEOUT 300)
+# Building ces_learn_tests builds the crash test too, so `--target ces_learn_tests` is enough
+# before `ctest -R learn`.
+add_dependencies(ces_learn_tests ces_learn_kill_save)
