@@ -107,8 +107,34 @@ void problock_branch_baseline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * million);
 }
 
+// ---- learning: one step of Table 1's orientation estimator, eval only vs eval + train ----
+// alphaLocal = netSonar.eval(scan) * pi; alpha = multiply(alpha, alphaLocal); alpha.train(t)
+template <bool Train>
+void orientation_step(benchmark::State& state) {
+  sample_count n(1000);
+  ces::seed(1);
+  ces::set_training(Train);
+  ces::fa<std::vector<double>, ces::prob<double>> net(ces::fa_name{"netSonar"},
+                                                      ces::twoLayerNeuronet, 5);
+  std::vector<double> scan(24);
+  for (std::size_t i = 0; i < 24; ++i) scan[i] = 100.0 + 10.0 * double(i % 5);
+  ces::prob<double> alpha = ces::UNIFORM1D(0.0, M_PI);
+  for (auto _ : state) {
+    ces::prob<double> local = net.eval(scan) * M_PI;
+    alpha = ces::multiply(alpha, local) + ces::NORMAL1D(0.0, 0.01);
+    alpha.truncate(0.01);
+    if (Train) alpha.train(1.0);
+    benchmark::DoNotOptimize(alpha.values().data());
+  }
+  ces::set_training(false);
+}
+void orientation_step_eval_only(benchmark::State& s) { orientation_step<false>(s); }
+void orientation_step_train(benchmark::State& s) { orientation_step<true>(s); }
+
 } // namespace
 
+BENCHMARK(orientation_step_eval_only)->Unit(benchmark::kMicrosecond);
+BENCHMARK(orientation_step_train)->Unit(benchmark::kMicrosecond);
 BENCHMARK(sum_ces)->Unit(benchmark::kMillisecond);
 BENCHMARK(sum_baseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(draw_and_sum_ces)->Unit(benchmark::kMillisecond);

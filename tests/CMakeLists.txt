@@ -7,6 +7,7 @@ add_executable(ces_runtime_tests
   runtime/test_determinism.cpp
   runtime/test_errors.cpp
   runtime/test_exact.cpp
+  runtime/test_learning.cpp
   runtime/test_paper.cpp
   runtime/test_problock.cpp
   runtime/test_statistics.cpp

@@ -93,6 +93,7 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   h_ = silverman(s);
 
   centres_ = v;
+  order_.assign(order.begin(), order.end());
   log_w_.resize(n);
   for (std::size_t i = 0; i < n; ++i) log_w_[i] = w[i] > 0.0 ? std::log(w[i]) : neg_inf;
 
@@ -143,6 +144,27 @@ double kde1d::log_density_exact(double x) const {
     terms.push_back(log_w_[i] - 0.5 * z * z);
   }
   return log_sum_exp(terms) - std::log(h_) - log_sqrt_2pi;
+}
+
+void kde1d::responsibilities(double x, std::uint32_t* cols, double* r) const {
+  const std::size_t n = centres_.size();
+  const std::size_t m = window_size();
+  const std::size_t pos = static_cast<std::size_t>(
+      std::lower_bound(centres_.begin(), centres_.end(), x) - centres_.begin());
+  std::size_t a = pos > m / 2 ? pos - m / 2 : 0;
+  if (a + m > n) a = n - m;
+  double top = neg_inf;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double z = (x - centres_[a + j]) / h_;
+    r[j] = log_w_[a + j] - 0.5 * z * z;
+    top = std::max(top, r[j]);
+  }
+  double sum = 0.0;
+  for (std::size_t j = 0; j < m; ++j) sum += (r[j] = std::exp(r[j] - top));
+  for (std::size_t j = 0; j < m; ++j) {
+    r[j] /= sum;
+    cols[j] = order_[a + j];
+  }
 }
 
 double kde1d::log_density(double x) const {

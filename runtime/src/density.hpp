@@ -15,7 +15,9 @@
 
 #include <ces/prob.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -26,6 +28,11 @@ public:
   // weights null: all equal.
   kde1d(const double* values, const double* weights, std::size_t n);
   double log_density(double x) const;
+  // The kernel responsibilities at x of the `window` nearest centres: cols receive the centres'
+  // indices in the original sample order, r their normalised shares.
+  void responsibilities(double x, std::uint32_t* cols, double* r) const;
+  static constexpr std::size_t window = 32;
+  std::size_t window_size() const { return std::min(window, centres_.size()); }
   double bandwidth() const { return h_; }
   double lower() const { return lo_; }
   double upper() const { return hi_; }
@@ -35,6 +42,7 @@ private:
   double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, peak_ = 0.0;
   std::vector<double> grid_;
   std::vector<double> centres_, log_w_;  // sorted by centre
+  std::vector<std::uint32_t> order_;     // sorted position -> original index
 };
 
 class kde_nd {

@@ -97,15 +97,47 @@ prob<double> grid_product(const prob<double>& x, const prob<double>& y,
   return prob<double>::from_samples(std::move(out));
 }
 
+// The score of a kernel density estimate of `of` at each of `points`: the responsibility-
+// weighted scores of its samples (learning-notes.md, multiply).
+scores_ptr kde_scores(const prob<double>& of, const std::vector<double>& points) {
+  if (!of.scores() || of.density() || of.is_exact()) return nullptr;
+  const kde1d k(of.values().data(), of.weights().empty() ? nullptr : of.weights().data(), of.size());
+  const std::size_t m = k.window_size();
+  std::vector<std::uint32_t> cols(points.size() * m);
+  std::vector<double> r(points.size() * m);
+  for (std::size_t i = 0; i < points.size(); ++i) k.responsibilities(points[i], &cols[i * m], &r[i * m]);
+  return add_weighted_scores(nullptr, points.size(), of.scores(), cols, r, m);
+}
+
+// Exact atoms of `atoms` weighted by the density of `other`, with their scores.
+prob<double> atoms_by_density_scored(const prob<double>& atoms, const prob<double>& other) {
+  prob<double> r = atoms_by_density(atoms, log_density_of(other));
+  if (atoms.scores() || other.scores()) {
+    std::vector<std::uint32_t> kept;
+    for (std::size_t i = 0, j = 0; i < atoms.size() && j < r.size(); ++i)
+      if (atoms.values()[i] == r.values()[j]) {
+        kept.push_back(static_cast<std::uint32_t>(i));
+        ++j;
+      }
+    r.set_scores(add_scores(gather_scores(atoms.scores(), kept), kde_scores(other, r.values())));
+  }
+  return r;
+}
+
 } // namespace
 
 prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
-  if (x.is_exact()) return atoms_by_density(x, log_density_of(y));
-  if (y.is_exact()) return atoms_by_density(y, log_density_of(x));
+  if (x.is_exact()) return atoms_by_density_scored(x, y);
+  if (y.is_exact()) return atoms_by_density_scored(y, x);
   const auto lqy = log_density_of(y);
   std::vector<double> w;
-  if (reweight(x, lqy, w)) return resample_if_degenerate(std::vector<double>(x.values()), std::move(w));
+  if (reweight(x, lqy, w)) {
+    scores_ptr scores;
+    if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
+    return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
+  }
+  // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
   return grid_product(x, y, log_density_of(x), lqy);
 }
 
@@ -117,7 +149,8 @@ prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
   if (y.is_exact()) return atoms_by_density(y, log_density_of(x));
   const auto lqy = log_density_of(y);
   std::vector<double> w;
-  if (reweight(x, lqy, w)) return resample_if_degenerate(std::vector<vec>(x.values()), std::move(w));
+  if (reweight(x, lqy, w))
+    return resample_if_degenerate(std::vector<vec>(x.values()), std::move(w), decay_scores(x.scores()));
   // Poor overlap: a balanced mixture of both sample sets (multiple importance sampling with the
   // balance heuristic). A pooled point v from either set has weight
   //   u(v) * qx(v) qy(v) / (qx(v)/2 + qy(v)/2),  u = its own set's weight / 2.
@@ -170,7 +203,7 @@ void truncate_by_density(prob<T>& x, double eps, const Density& log_q) {
   std::vector<T> out;
   out.reserve(count);
   for (auto i : idx) out.push_back(x.values()[i]);
-  x = prob<T>::from_samples(std::move(out));
+  x = prob<T>::from_checked_samples(std::move(out), {}, {}, gather_scores(x.scores(), idx));
 }
 } // namespace
 

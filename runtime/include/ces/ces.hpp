@@ -7,6 +7,7 @@
 
 #include <ces/config.hpp>
 #include <ces/error.hpp>
+#include <ces/fa.hpp>
 #include <ces/format.hpp>
 #include <ces/library.hpp>
 #include <ces/multiply.hpp>
@@ -14,4 +15,6 @@
 #include <ces/ops.hpp>
 #include <ces/prob.hpp>
 #include <ces/problock.hpp>
+#include <ces/tracked.hpp>
+#include <ces/train.hpp>
 #include <ces/program.hpp>

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/learn.hpp>
 #include <ces/observe.hpp>
 #include <ces/prob.hpp>
 
@@ -51,18 +52,33 @@ std::vector<double> empirical_mass_at(const prob<T>& other, const std::vector<T>
   return m;
 }
 
-// Resample a sampled value whose effective sample size has dropped too far.
+// Resample a sampled value whose effective sample size has dropped too far (scores follow).
 template <class T>
-prob<T> resample_if_degenerate(std::vector<T> values, std::vector<double> weights) {
+prob<T> resample_if_degenerate(std::vector<T> values, std::vector<double> weights,
+                               scores_ptr scores = {}) {
   const std::size_t n = values.size();
   if (!weights.empty() && effective_sample_size(weights, n) < config().resample_ess * double(n)) {
     const auto idx = resample_indices(weights.data(), n, n);
     std::vector<T> out;
     out.reserve(n);
     for (auto i : idx) out.push_back(values[i]);
-    return prob<T>::from_samples(std::move(out));
+    return prob<T>::from_checked_samples(std::move(out), {}, {}, gather_scores(scores, idx));
   }
-  return prob<T>::from_samples(std::move(values), std::move(weights));
+  return prob<T>::from_checked_samples(std::move(values), std::move(weights), {}, std::move(scores));
+}
+
+// Scores of atoms kept from `base`, each also taking the score of the matching atom of an exact
+// `other` (pointwise products of exact values).
+template <class T>
+scores_ptr matched_atom_scores(const prob<T>& base, const std::vector<std::uint32_t>& kept,
+                               const prob<T>& other) {
+  scores_ptr own = gather_scores(base.scores(), kept);
+  if (!other.scores() || !other.is_exact()) return own;
+  std::vector<std::uint32_t> match(kept.size(), 0);
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    for (std::size_t j = 0; j < other.size(); ++j)
+      if (other.values()[j] == base.values()[kept[i]]) match[i] = static_cast<std::uint32_t>(j);
+  return add_scores(own, gather_scores(other.scores(), match));
 }
 
 // Multiply for types without a density: probabilities are the (empirical) masses.
@@ -77,14 +93,19 @@ prob<T> multiply_by_mass(const prob<T>& x, const prob<T>& y) {
   if (base.is_exact()) {
     std::vector<T> v;
     std::vector<double> p;
+    std::vector<std::uint32_t> kept;
     for (std::size_t i = 0; i < w.size(); ++i)
       if (w[i] > 0.0) {
         v.push_back(base.values()[i]);
         p.push_back(w[i]);
+        kept.push_back(static_cast<std::uint32_t>(i));
       }
-    return prob<T>::from_weighted_atoms(std::move(v), std::move(p));
+    scores_ptr scores;
+    if (base.scores() || other.scores()) scores = matched_atom_scores(base, kept, other);
+    return prob<T>::from_weighted_atoms(std::move(v), std::move(p), std::move(scores));
   }
-  return resample_if_degenerate(std::vector<T>(base.values()), std::move(w));
+  return resample_if_degenerate(std::vector<T>(base.values()), std::move(w),
+                                decay_scores(base.scores()));
 }
 } // namespace detail
 

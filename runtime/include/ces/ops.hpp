@@ -9,6 +9,7 @@
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/learn.hpp>
 #include <ces/prob.hpp>
 
 #include <array>
@@ -43,9 +44,22 @@ auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
   if (x.is_exact()) {
     std::vector<double> p(xv.size());
     for (std::size_t i = 0; i < xv.size(); ++i) p[i] = x.weight(i);
-    return prob<R>::from_weighted_atoms(std::move(out), std::move(p));
+    return prob<R>::from_weighted_atoms(std::move(out), std::move(p), x.scores());
   }
-  return prob<R>::from_checked_samples(std::move(out), x.weights());
+  return prob<R>::from_checked_samples(std::move(out), x.weights(), {}, x.scores());
+}
+
+// Scores of a joint draw: the sum of each source's scores at the sample it contributed.
+template <class Access>
+scores_ptr joint_scores(const std::vector<const scores_ptr*>& sources, std::size_t n, Access&& at) {
+  scores_ptr total;
+  std::vector<std::uint32_t> idx(n);
+  for (std::size_t j = 0; j < sources.size(); ++j) {
+    if (!*sources[j]) continue;
+    for (std::size_t k = 0; k < n; ++k) idx[k] = static_cast<std::uint32_t>(at(j, k));
+    total = add_scores(total, gather_scores(*sources[j], idx));
+  }
+  return total;
 }
 
 // combine: f on independent draws of x and y.
@@ -66,7 +80,13 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
       out.push_back(f(xv[idx[0]], yv[idx[1]]));
       p.push_back(w);
     });
-    return prob<R>::from_weighted_atoms(std::move(out), std::move(p));
+    scores_ptr scores;
+    if (x.scores() || y.scores()) {
+      const std::size_t ny = y.size();
+      scores = joint_scores({&x.scores(), &y.scores()}, out.size(),
+                            [ny](std::size_t j, std::size_t k) { return j == 0 ? k / ny : k % ny; });
+    }
+    return prob<R>::from_weighted_atoms(std::move(out), std::move(p), std::move(scores));
   }
   const sample_plan plan = plan_samples(src);
   const std::size_t n = plan.evaluations;
@@ -91,7 +111,11 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
     for (std::size_t k = 0; k < n; ++k) w[k] = plan.weight_at(k);
     if (!normalize(w)) throw error("a type-I operation produced weights that sum to zero");
   }
-  return prob<R>::from_checked_samples(std::move(out), std::move(w));
+  scores_ptr scores;
+  if (x.scores() || y.scores())
+    scores = joint_scores({&x.scores(), &y.scores()}, n,
+                          [&plan](std::size_t j, std::size_t k) { return plan.sources[j].at(k); });
+  return prob<R>::from_checked_samples(std::move(out), std::move(w), {}, std::move(scores));
 }
 
 // A plain operand of a mixed operation: anything but a prob<> or a stream (so that

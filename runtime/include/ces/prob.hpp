@@ -99,9 +99,16 @@ void check_enumeration_sum(double sum);
 void check_weights(const std::vector<double>& w, std::size_t n, const char* where);
 
 // Merge equal values of an atom list, drop zero-probability atoms, sort when T is ordered.
+// group (optional) receives, for every input atom, the index of its merged atom (or
+// UINT32_MAX when it was dropped for zero probability): scores follow the merge.
 template <class T>
-void merge_atoms(std::vector<T>& values, std::vector<double>& probs) {
+void merge_atoms(std::vector<T>& values, std::vector<double>& probs,
+                 std::vector<std::uint32_t>* group = nullptr) {
   const std::size_t n = values.size();
+  if (group) {
+    group->resize(n);
+    std::iota(group->begin(), group->end(), std::uint32_t{0});
+  }
   if (n <= 1) return;
   if constexpr (std::totally_ordered<T>) {
     std::vector<std::size_t> order(n);
@@ -119,6 +126,7 @@ void merge_atoms(std::vector<T>& values, std::vector<double>& probs) {
         v.push_back(values[i]);
         p.push_back(probs[i]);
       }
+      if (group) (*group)[i] = static_cast<std::uint32_t>(v.size() - 1);
     }
     values = std::move(v);
     probs = std::move(p);
@@ -134,25 +142,37 @@ void merge_atoms(std::vector<T>& values, std::vector<double>& probs) {
         v.push_back(values[i]);
         p.push_back(probs[i]);
       }
+      if (group) (*group)[i] = static_cast<std::uint32_t>(j);
     }
     values = std::move(v);
     probs = std::move(p);
   }
   // Types without == keep their atoms as they are: equal values cannot be recognised.
   std::size_t keep = 0;
+  std::vector<std::uint32_t> moved(values.size(), UINT32_MAX);
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (probs[i] > 0.0) {
+    if (probs[i] > 0.0 || (keep == 0 && i + 1 == values.size())) {
       if (keep != i) {
         values[keep] = std::move(values[i]);
         probs[keep] = probs[i];
       }
+      moved[i] = static_cast<std::uint32_t>(keep);
       ++keep;
     }
   }
-  if (keep == 0) keep = 1; // all zero cannot reach here through checked paths; keep one atom
   values.resize(keep);
   probs.resize(keep);
+  if (group)
+    for (auto& g : *group) g = moved[g];
 }
+
+struct sample_scores;
+using scores_ptr = std::shared_ptr<const sample_scores>;
+scores_ptr merge_scores(const scores_ptr& s, const std::vector<std::uint32_t>& group,
+                        const std::vector<double>& p, std::size_t merged);
+
+template <class T>
+void train_value(const prob<T>& x, const T& target, const char* label);
 
 template <class T>
 void truncate_sampled(prob<T>& x, double eps);
@@ -202,7 +222,13 @@ public:
   prob(const prob<U>& other) : weights_(other.weights()), exact_(other.is_exact()) {
     values_.reserve(other.size());
     for (const U& u : other.values()) values_.push_back(static_cast<T>(u));
-    if (exact_) detail::merge_atoms(values_, weights_);
+    if (exact_ && values_.size() > 1) {
+      auto v = std::move(values_);
+      auto p = std::move(weights_);
+      adopt_atoms(std::move(v), std::move(p), 1.0, other.scores());
+    } else {
+      scores_ = other.scores();
+    }
   }
 
   // ---- construction from raw data (used by the library, the engines and tools) ----
@@ -224,7 +250,8 @@ public:
 
   // Exact atoms whose probabilities are known to be valid but perhaps not normalised
   // (engine results: products of probabilities). Normalises only beyond rounding.
-  static prob from_weighted_atoms(std::vector<T> values, std::vector<double> weights) {
+  static prob from_weighted_atoms(std::vector<T> values, std::vector<double> weights,
+                                  detail::scores_ptr scores = {}) {
     prob r(raw_tag{});
     double sum = 0.0;
     for (double w : weights) sum += w;
@@ -232,7 +259,7 @@ public:
     if constexpr (std::is_floating_point_v<T>)
       for (const T& v : values)
         if (std::isnan(v)) detail::throw_nan_result();
-    r.adopt_atoms(std::move(values), std::move(weights), sum);
+    r.adopt_atoms(std::move(values), std::move(weights), sum, std::move(scores));
     return r;
   }
 
@@ -248,7 +275,8 @@ public:
   // The same for values the caller has already checked for NaN (the engines check inside
   // their loops, where it costs nothing).
   static prob from_checked_samples(std::vector<T> values, std::vector<double> weights = {},
-                                   detail::density_ptr<T> density = {}) {
+                                   detail::density_ptr<T> density = {},
+                                   detail::scores_ptr scores = {}) {
     prob r(raw_tag{});
     if (values.empty()) detail::throw_empty("a sampled distribution");
     detail::check_weights(weights, values.size(), "samples");
@@ -256,6 +284,12 @@ public:
       // All samples equal: the point mass, exactly (`y = x; y = y - x;` in a problock).
       const T& first = values.front();
       if (std::all_of(values.begin() + 1, values.end(), [&](const T& v) { return v == first; })) {
+        if (scores) {
+          std::vector<double> p(values.size());
+          for (std::size_t i = 0; i < p.size(); ++i)
+            p[i] = weights.empty() ? 1.0 / double(p.size()) : weights[i];
+          r.scores_ = detail::merge_scores(scores, std::vector<std::uint32_t>(p.size(), 0), p, 1);
+        }
         r.values_.assign(1, first);
         return r;
       }
@@ -264,6 +298,7 @@ public:
     r.weights_ = std::move(weights);
     r.exact_ = false;
     r.density_ = std::move(density);
+    r.scores_ = std::move(scores);
     return r;
   }
 
@@ -277,6 +312,17 @@ public:
     return weights_.empty() ? 1.0 / static_cast<double>(values_.size()) : weights_[i];
   }
   const detail::density_ptr<T>& density() const { return density_; }
+  // Per-sample scores for learning (learn.hpp); null unless an approximator influenced this.
+  const detail::scores_ptr& scores() const { return scores_; }
+  void set_scores(detail::scores_ptr s) { scores_ = std::move(s); }
+
+  // x.train(target): "x should have been target here" (spec §5). In training mode every
+  // approximator that influenced x takes one gradient step on the negative log-likelihood of
+  // target under x; otherwise the error of x against target is recorded under `label`
+  // (cesc passes the target's name; by default the call site).
+  void train(const std::type_identity_t<T>& target, const char* label = nullptr) const {
+    detail::train_value(*this, target, label);
+  }
 
   // ---- back to plain values (spec §1): the expectation, computed in double ----
   template <class U>
@@ -373,10 +419,18 @@ private:
     adopt_atoms(std::move(v), std::move(p), sum);
   }
 
-  void adopt_atoms(std::vector<T> v, std::vector<double> p, double sum) {
+  void adopt_atoms(std::vector<T> v, std::vector<double> p, double sum,
+                   detail::scores_ptr scores = {}) {
     if (std::abs(sum - 1.0) > 1e-12)
       for (double& q : p) q /= sum;
-    detail::merge_atoms(v, p);
+    if (scores) {
+      std::vector<std::uint32_t> group;
+      const std::vector<double> before = p;
+      detail::merge_atoms(v, p, &group);
+      scores_ = detail::merge_scores(scores, group, before, v.size());
+    } else {
+      detail::merge_atoms(v, p);
+    }
     values_ = std::move(v);
     weights_ = std::move(p);
     exact_ = true;
@@ -390,6 +444,7 @@ private:
   std::vector<double> weights_;
   bool exact_ = true;
   detail::density_ptr<T> density_;
+  detail::scores_ptr scores_;
 };
 
 template <class T>

@@ -22,6 +22,8 @@
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/learn.hpp>
+#include <ces/ops.hpp>
 #include <ces/prob.hpp>
 
 #include <array>
@@ -72,6 +74,16 @@ struct input_slot<E[N]> {
 template <class E, std::size_t N>
 struct input_slot<const E[N]> : input_slot<E[N]> {};
 
+// A body's results may be anything: check them for NaN (the engine's type-I loops check inside).
+template <class Out>
+prob<Out> from_body_samples(std::vector<Out> values, const std::vector<double>& weights,
+                            const scores_ptr& scores) {
+  if constexpr (std::is_floating_point_v<Out>)
+    for (const Out& v : values)
+      if (std::isnan(v)) throw_nan_result();
+  return prob<Out>::from_checked_samples(std::move(values), weights, {}, scores);
+}
+
 template <class In>
 using input_ref_t = decltype(input_slot<In>::ref(std::declval<typename input_slot<In>::type&>()));
 
@@ -84,11 +96,16 @@ source_desc describe(const prob<X>& x) {
 struct source_table {
   std::vector<source_desc> descs;
   std::vector<const void*> addresses;
-  int add(const void* address, const source_desc& d) {
+  std::vector<const scores_ptr*> scores;
+  bool scored = false;
+  template <class X>
+  int add(const prob<X>& x) {
     for (std::size_t i = 0; i < addresses.size(); ++i)
-      if (addresses[i] == address) return static_cast<int>(i);
-    addresses.push_back(address);
-    descs.push_back(d);
+      if (addresses[i] == &x) return static_cast<int>(i);
+    addresses.push_back(&x);
+    descs.push_back(describe(x));
+    scores.push_back(&x.scores());
+    scored = scored || x.scores() != nullptr;
     return static_cast<int>(descs.size() - 1);
   }
 };
@@ -103,12 +120,12 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
       [&] {
         using X = std::remove_reference_t<decltype(std::get<I>(ins))>;
         if constexpr (is_prob_v<X>)
-          in_src[I] = table.add(&std::get<I>(ins), describe(std::get<I>(ins)));
+          in_src[I] = table.add(std::get<I>(ins));
         else
           in_src[I] = -1;
       }(),
       ...);
-  ((out_src[J] = table.add(&std::get<J>(outs), describe(std::get<J>(outs)))), ...);
+  ((out_src[J] = table.add(std::get<J>(outs))), ...);
 
   std::tuple<typename input_slot<std::remove_reference_t<In>>::type...> slots;
   std::tuple<std::vector<Out>...> results;
@@ -127,12 +144,20 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
 
   std::tuple<prob<Out>...> built;
   if (enumerate_exactly(table.descs)) {
+    std::vector<std::size_t> combos; // source atom indices of every evaluation, when scored
     for_each_combination(table.descs, [&](const std::size_t* idx, double w) {
       evaluate([idx](int s) { return idx[s]; });
       weights.push_back(w);
+      if (table.scored) combos.insert(combos.end(), idx, idx + table.descs.size());
     });
+    scores_ptr scores;
+    if (table.scored) {
+      const std::size_t m = table.descs.size();
+      scores = joint_scores(table.scores, weights.size(),
+                            [&](std::size_t j, std::size_t k) { return combos[k * m + j]; });
+    }
     ((std::get<J>(built) =
-          prob<Out>::from_weighted_atoms(std::move(std::get<J>(results)), weights)),
+          prob<Out>::from_weighted_atoms(std::move(std::get<J>(results)), weights, scores)),
      ...);
   } else {
     const sample_plan plan = plan_samples(table.descs);
@@ -145,7 +170,11 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
       for (std::size_t k = 0; k < n; ++k) weights[k] = plan.weight_at(k);
       if (!normalize(weights)) throw error("a problock's evaluations all have weight zero");
     }
-    ((std::get<J>(built) = prob<Out>::from_samples(std::move(std::get<J>(results)), weights)),
+    scores_ptr scores;
+    if (table.scored)
+      scores = joint_scores(table.scores, n,
+                            [&plan](std::size_t j, std::size_t k) { return plan.sources[j].at(k); });
+    ((std::get<J>(built) = from_body_samples(std::move(std::get<J>(results)), weights, scores)),
      ...);
   }
   // Commit only now: an exception above leaves the outputs as they were.

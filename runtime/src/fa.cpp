@@ -1,0 +1,328 @@
+// fa<In, Out>'s compiled part: shape inference and checks, output distributions with their
+// scores, and train() for continuous values (designs in fa.hpp, learn.hpp, train.hpp).
+#include <ces/engine.hpp>
+#include <ces/error.hpp>
+#include <ces/fa.hpp>
+#include <ces/train.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "density.hpp"
+
+namespace ces::detail {
+namespace {
+
+std::vector<std::weak_ptr<fa_state>>& registry() {
+  static std::vector<std::weak_ptr<fa_state>> r;
+  return r;
+}
+
+std::size_t structure_count(approximator_kind kind) {
+  return kind == approximator_kind::twoLayerNeuronet ? 1 : 0;
+}
+const char* kind_name(approximator_kind kind) {
+  return kind == approximator_kind::twoLayerNeuronet ? "twoLayerNeuronet" : "linear";
+}
+
+void softmax(std::vector<double>& a) {
+  const double m = *std::max_element(a.begin(), a.end());
+  double s = 0.0;
+  for (double& v : a) s += (v = std::exp(v - m));
+  for (double& v : a) v /= s;
+}
+
+std::size_t draw_from(const std::vector<double>& p) {
+  double u = uniform01();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    u -= p[k];
+    if (u < 0.0) return k;
+  }
+  return p.size() - 1;
+}
+
+// The score part of draws from a softmax: a draw of class c has coefficients e_c - p.
+// Shared probabilities (one input): a table of one row per class, samples pick their class.
+score_part classes_part(const std::shared_ptr<fa_record>& rec, const std::vector<double>& p,
+                        const std::vector<std::size_t>& cls) {
+  const std::size_t k = p.size();
+  auto table = std::make_shared<std::vector<double>>(k * k);
+  for (std::size_t c = 0; c < k; ++c)
+    for (std::size_t j = 0; j < k; ++j) (*table)[c * k + j] = (c == j ? 1.0 : 0.0) - p[j];
+  score_part part;
+  part.rec = rec;
+  part.k = k;
+  part.table = std::move(table);
+  part.pick.assign(cls.begin(), cls.end());
+  return part;
+}
+// Per-draw probabilities (one input row per draw): one table row per draw.
+score_part per_draw_part(const std::shared_ptr<fa_record>& rec, std::size_t k,
+                         const std::vector<std::size_t>& cls, const std::vector<double>& probs) {
+  const std::size_t n = cls.size();
+  auto table = std::make_shared<std::vector<double>>(n * k);
+  auto rows = std::make_shared<std::vector<std::uint32_t>>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    (*rows)[i] = static_cast<std::uint32_t>(i);
+    for (std::size_t j = 0; j < k; ++j) (*table)[i * k + j] = (cls[i] == j ? 1.0 : 0.0) - probs[i * k + j];
+  }
+  score_part part;
+  part.rec = rec;
+  part.k = k;
+  part.table = std::move(table);
+  part.table_row = std::move(rows);
+  part.pick.resize(n);
+  for (std::size_t i = 0; i < n; ++i) part.pick[i] = static_cast<std::uint32_t>(i);
+  return part;
+}
+
+} // namespace
+
+fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args)
+    : state_(std::make_shared<fa_state>()), out_(out), kind_(kind) {
+  state_->name = name ? name : fmt::format("fa{}", registry().size());
+  const std::size_t sc = structure_count(kind);
+  if (args.size() == sc) {
+    structure_ = args;
+  } else if (args.size() == sc + 2) {
+    in_dim_ = args[0];
+    out_dim_ = args[1];
+    structure_.assign(args.begin() + 2, args.end());
+    if (in_dim_ == 0 || out_dim_ == 0)
+      throw error(fmt::format("fa '{}': input and output sizes must be positive, not {} and {}",
+                              state_->name, in_dim_, out_dim_));
+  } else {
+    throw error(fmt::format("fa '{}': {} takes {} or {} numbers (in, out{}), not {}", state_->name,
+                            kind_name(kind), sc, sc + 2, sc ? ", hidden" : "", args.size()));
+  }
+  if (out_ == output::histogram && out_dim_ > 1)
+    throw error(fmt::format("fa '{}': a prob<double> output is one-dimensional (out = 1, not {})",
+                            state_->name, out_dim_));
+  if (out_ == output::categorical && out_dim_ == 1)
+    throw error(fmt::format("fa '{}': a prob<int> output needs at least 2 classes", state_->name));
+  if (out_dim_ == 0) out_dim_ = out_ == output::categorical ? 2 : 1;
+  registry().push_back(state_);
+  if (in_dim_) ensure(in_dim_);
+}
+
+fa_core::~fa_core() = default;
+
+const std::string& fa_core::name() const { return state_->name; }
+
+void fa_core::set_learning_rate(double r) {
+  if (!(std::isfinite(r) && r > 0.0))
+    throw error(fmt::format("fa '{}': learning rate {} must be a finite number > 0", state_->name, r));
+  state_->learning_rate = r;
+  if (state_->opt) state_->opt->set_learning_rate(r);
+}
+
+void fa_core::ensure(std::size_t in) {
+  if (state_->model) {
+    if (in != in_dim_)
+      throw error(fmt::format("fa '{}': input of size {}, but it takes {}", state_->name, in, in_dim_));
+    return;
+  }
+  in_dim_ = in;
+  if (in == 0) throw error(fmt::format("fa '{}': an input of size 0", state_->name));
+  const std::size_t raw = out_ == output::histogram ? fa_histogram_bins : out_dim_;
+  // Initial parameters depend on the program's seed and the approximator's name only, so adding
+  // an approximator does not change the others, nor the program's random stream.
+  unsigned long long h = 1469598103934665603ull ^ current_seed();
+  for (char c : state_->name) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  state_->model = make_approximator(kind_, in, raw, structure_, h);
+}
+
+std::vector<double> fa_core::eval_plain(const double* in, std::size_t n) {
+  ensure(n);
+  std::vector<double> out(state_->model->output_size());
+  state_->model->forward(in, out.data());
+  return out;
+}
+
+prob<int> fa_core::eval_categorical(const double* in, std::size_t n) {
+  std::vector<double> p = eval_plain(in, n);
+  softmax(p);
+  const std::size_t k = p.size();
+  std::vector<int> v(k);
+  for (std::size_t c = 0; c < k; ++c) v[c] = static_cast<int>(c);
+  scores_ptr scores;
+  if (want_scores()) {
+    auto rec = std::make_shared<fa_record>();
+    rec->owner = state_;
+    rec->inputs.assign(in, in + n);
+    std::vector<std::size_t> cls(k);
+    for (std::size_t c = 0; c < k; ++c) cls[c] = c;
+    auto s = std::make_shared<sample_scores>();
+    s->n = k;
+    s->parts.push_back(classes_part(rec, p, cls));
+    scores = s;
+  }
+  return prob<int>::from_weighted_atoms(std::move(v), p, std::move(scores));
+}
+
+prob<double> fa_core::eval_histogram(const double* in, std::size_t n) {
+  std::vector<double> p = eval_plain(in, n);
+  softmax(p);
+  const std::size_t k = p.size();
+  const std::size_t count = sample_count();
+  // Stratified over the bins, uniform within a bin.
+  const auto bins = resample_indices(p.data(), k, count);
+  std::vector<double> v(count);
+  std::vector<std::size_t> cls(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    cls[i] = bins[i];
+    v[i] = (static_cast<double>(bins[i]) + uniform01()) / static_cast<double>(k);
+  }
+  scores_ptr scores;
+  if (want_scores()) {
+    auto rec = std::make_shared<fa_record>();
+    rec->owner = state_;
+    rec->inputs.assign(in, in + n);
+    auto s = std::make_shared<sample_scores>();
+    s->n = count;
+    s->parts.push_back(classes_part(rec, p, cls));
+    scores = s;
+  }
+  return prob<double>::from_checked_samples(std::move(v), {}, {}, std::move(scores));
+}
+
+namespace {
+
+// The draws of a prob<> input to evaluate: its samples as they are (with their weights), or, for
+// an exact input of several atoms, a stratified set of N of them.
+template <class P>
+struct input_draws {
+  std::vector<std::uint32_t> idx;
+  std::vector<double> weights;
+  input_draws(const P& in) {
+    if (in.is_exact()) {
+      idx = resample_indices(in.weights().empty() ? nullptr : in.weights().data(), in.size(),
+                             sample_count());
+    } else {
+      idx.resize(in.size());
+      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
+      weights = in.weights();
+    }
+  }
+};
+
+const double* row_data(const prob<std::vector<double>>& in, std::size_t i) { return in.values()[i].data(); }
+std::size_t row_size(const prob<std::vector<double>>& in, std::size_t i) { return in.values()[i].size(); }
+const double* row_data(const prob<double>& in, std::size_t i) { return &in.values()[i]; }
+std::size_t row_size(const prob<double>&, std::size_t) { return 1; }
+
+// Per-draw evaluation shared by both outputs: classes drawn per input draw, their probabilities.
+template <class P>
+void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in,
+              const input_draws<P>& d, std::vector<std::size_t>& cls, std::vector<double>& probs,
+              std::shared_ptr<fa_record>& rec) {
+  const std::size_t m = d.idx.size();
+  const bool scored = want_scores();
+  if (scored) {
+    rec = std::make_shared<fa_record>();
+    rec->owner = state;
+    rec->rows = m;
+  }
+  cls.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const double* x = row_data(in, d.idx[i]);
+    const std::size_t n = row_size(in, d.idx[i]);
+    std::vector<double> p = core.eval_plain(x, n);
+    softmax(p);
+    cls[i] = draw_from(p);
+    if (scored) {
+      rec->inputs.insert(rec->inputs.end(), x, x + n);
+      probs.insert(probs.end(), p.begin(), p.end());
+    }
+    if (i == 0) probs.reserve(scored ? m * p.size() : 0);
+  }
+}
+
+template <class P>
+scores_ptr per_draw_scores(const P& in, const input_draws<P>& d, const std::shared_ptr<fa_record>& rec,
+                           std::size_t k, const std::vector<std::size_t>& cls,
+                           const std::vector<double>& probs) {
+  if (!rec) return gather_scores(in.scores(), d.idx);
+  auto s = std::make_shared<sample_scores>();
+  s->n = cls.size();
+  s->parts.push_back(per_draw_part(rec, k, cls, probs));
+  return add_scores(gather_scores(in.scores(), d.idx), s);
+}
+
+template <class P>
+prob<int> categorical_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in) {
+  const input_draws<P> d(in);
+  std::vector<std::size_t> cls;
+  std::vector<double> probs;
+  std::shared_ptr<fa_record> rec;
+  per_draw(core, state, in, d, cls, probs, rec);
+  std::vector<int> v(cls.begin(), cls.end());
+  auto scores = per_draw_scores(in, d, rec, state->model->output_size(), cls, probs);
+  return prob<int>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
+}
+
+template <class P>
+prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in) {
+  const input_draws<P> d(in);
+  std::vector<std::size_t> cls;
+  std::vector<double> probs;
+  std::shared_ptr<fa_record> rec;
+  per_draw(core, state, in, d, cls, probs, rec);
+  const double k = static_cast<double>(state->model->output_size());
+  std::vector<double> v(cls.size());
+  for (std::size_t i = 0; i < cls.size(); ++i) v[i] = (static_cast<double>(cls[i]) + uniform01()) / k;
+  auto scores = per_draw_scores(in, d, rec, state->model->output_size(), cls, probs);
+  return prob<double>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
+}
+
+} // namespace
+
+prob<int> fa_core::eval_categorical(const prob<std::vector<double>>& in) {
+  return categorical_per_draw(*this, state_, in);
+}
+prob<double> fa_core::eval_histogram(const prob<std::vector<double>>& in) {
+  return histogram_per_draw(*this, state_, in);
+}
+prob<int> fa_core::eval_categorical(const prob<double>& in) { return categorical_per_draw(*this, state_, in); }
+prob<double> fa_core::eval_histogram(const prob<double>& in) { return histogram_per_draw(*this, state_, in); }
+
+std::vector<named_approximator> live_approximators() {
+  std::vector<named_approximator> out;
+  auto& r = registry();
+  r.erase(std::remove_if(r.begin(), r.end(), [](const auto& w) { return w.expired(); }), r.end());
+  for (const auto& w : r) {
+    auto s = w.lock();
+    if (s->model) out.push_back({s->name, s->model.get()});
+  }
+  return out;
+}
+
+void train_continuous(const prob<double>& x, double target, const char* label) {
+  if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  if (!training()) {
+    record_error(label ? label : "unnamed", x.expectation() - target);
+    return;
+  }
+  if (!x.scores() || x.size() < 2) return;
+  const std::size_t n = x.size();
+  const kde1d k(x.values().data(), x.weights().empty() ? nullptr : x.weights().data(), n);
+  const double h = k.bandwidth();
+  std::vector<double> r(n);
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = (target - x.values()[i]) / h;
+    r[i] = std::log(x.weight(i)) - 0.5 * z * z;
+    top = std::max(top, r[i]);
+  }
+  double sum = 0.0;
+  for (double& v : r) sum += (v = std::exp(v - top));
+  std::vector<double> g(n);
+  for (std::size_t i = 0; i < n; ++i) g[i] = x.weight(i) - r[i] / sum;
+  accumulate_gradient(x.scores(), g);
+  apply_pending_gradients();
+}
+
+} // namespace ces::detail

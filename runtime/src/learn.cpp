@@ -1,0 +1,296 @@
+// Score propagation and gradient application (design in learn.hpp).
+#include <ces/error.hpp>
+#include <ces/learn.hpp>
+#include <ces/tracked.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace ces::detail {
+namespace {
+
+constexpr double score_decay = 0.8;
+constexpr unsigned score_horizon = 16;
+constexpr std::size_t max_parts = 24;
+
+// Input row of table row t.
+std::uint32_t input_row(const score_part& p, std::uint32_t t) {
+  return p.table_row ? (*p.table_row)[t] : 0u;
+}
+
+// Keep at most max_parts, dropping the oldest (highest age) first.
+void bound_parts(sample_scores& s) {
+  if (s.parts.size() <= max_parts) return;
+  std::stable_sort(s.parts.begin(), s.parts.end(),
+                   [](const score_part& a, const score_part& b) { return a.age < b.age; });
+  s.parts.resize(max_parts);
+}
+
+std::map<std::string, train_record>& error_table() {
+  static std::map<std::string, train_record> t;
+  return t;
+}
+
+// Approximators with a pending gradient (shared: a record may outlive its fa<>).
+std::set<std::shared_ptr<fa_state>>& touched() {
+  static std::set<std::shared_ptr<fa_state>> t;
+  return t;
+}
+
+// Sum of g_i * coefficients per input row of one part: the vectors to back-propagate.
+std::map<std::uint32_t, std::vector<double>> per_input_row(const score_part& p,
+                                                           const std::vector<double>& g) {
+  std::vector<double> by_table(p.table->size() / p.k, 0.0);
+  for (std::size_t i = 0; i < p.pick.size(); ++i) by_table[p.pick[i]] += g[i];
+  std::map<std::uint32_t, std::vector<double>> rows;
+  for (std::uint32_t t = 0; t < by_table.size(); ++t) {
+    if (by_table[t] == 0.0) continue;
+    auto& v = rows[input_row(p, t)];
+    if (v.empty()) v.assign(p.k, 0.0);
+    const double f = by_table[t] * p.scale;
+    const double* c = p.table->data() + std::size_t(t) * p.k;
+    for (std::size_t k = 0; k < p.k; ++k) v[k] += f * c[k];
+  }
+  return rows;
+}
+
+// A part whose every sample has its own coefficient row (built by mixing).
+score_part dense_part(const score_part& like, std::size_t n, std::vector<double> coeff,
+                      std::vector<std::uint32_t> rows, bool per_row) {
+  score_part q;
+  q.rec = like.rec;
+  q.k = like.k;
+  q.age = like.age;
+  q.table = std::make_shared<const std::vector<double>>(std::move(coeff));
+  if (per_row) q.table_row = std::make_shared<const std::vector<std::uint32_t>>(std::move(rows));
+  q.pick.resize(n);
+  for (std::size_t i = 0; i < n; ++i) q.pick[i] = static_cast<std::uint32_t>(i);
+  return q;
+}
+
+} // namespace
+
+bool want_scores() { return training(); }
+
+scores_ptr gather_scores(const scores_ptr& s, const std::vector<std::uint32_t>& idx) {
+  if (!s) return nullptr;
+  auto out = std::make_shared<sample_scores>();
+  out->n = idx.size();
+  out->parts.reserve(s->parts.size());
+  for (const score_part& p : s->parts) {
+    score_part q;
+    q.rec = p.rec;
+    q.k = p.k;
+    q.table = p.table;
+    q.table_row = p.table_row;
+    q.scale = p.scale;
+    q.age = p.age;
+    q.pick.resize(idx.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) q.pick[i] = p.pick[idx[i]];
+    out->parts.push_back(std::move(q));
+  }
+  return out;
+}
+
+scores_ptr add_scores(const scores_ptr& a, const scores_ptr& b) {
+  if (!a) return b;
+  if (!b) return a;
+  if (a->n != b->n) throw error("internal: adding scores of different sample counts");
+  // Parts of one approximator stay side by side; their gradients add when train() combines them
+  // (paper §3.4).
+  auto out = std::make_shared<sample_scores>(*a);
+  out->parts.insert(out->parts.end(), b->parts.begin(), b->parts.end());
+  bound_parts(*out);
+  return out;
+}
+
+scores_ptr merge_scores(const scores_ptr& s, const std::vector<std::uint32_t>& group,
+                        const std::vector<double>& p, std::size_t merged) {
+  if (!s) return nullptr;
+  std::vector<double> total(merged, 0.0);
+  for (std::size_t i = 0; i < group.size(); ++i)
+    if (group[i] < merged) total[group[i]] += p[i];
+  auto out = std::make_shared<sample_scores>();
+  out->n = merged;
+  for (const score_part& q : s->parts) {
+    // A merged atom's score is the probability-weighted mean of its members'. Members that used
+    // different input rows of a per-draw evaluation cannot share one coefficient row: such a
+    // part is dropped (documented approximation; merging per-draw samples is rare).
+    std::vector<std::uint32_t> rows(merged, UINT32_MAX);
+    bool agree = true;
+    for (std::size_t i = 0; i < group.size() && agree; ++i) {
+      if (group[i] >= merged) continue;
+      const std::uint32_t r = input_row(q, q.pick[i]);
+      if (rows[group[i]] == UINT32_MAX) rows[group[i]] = r;
+      agree = rows[group[i]] == r;
+    }
+    if (!agree) continue;
+    for (auto& r : rows)
+      if (r == UINT32_MAX) r = 0;
+    std::vector<double> coeff(merged * q.k, 0.0);
+    for (std::size_t i = 0; i < group.size(); ++i) {
+      if (group[i] >= merged || total[group[i]] <= 0.0) continue;
+      const double w = q.scale * p[i] / total[group[i]];
+      const double* c = q.table->data() + std::size_t(q.pick[i]) * q.k;
+      for (std::size_t k = 0; k < q.k; ++k) coeff[group[i] * q.k + k] += w * c[k];
+    }
+    out->parts.push_back(dense_part(q, merged, std::move(coeff), std::move(rows), q.table_row != nullptr));
+  }
+  return out;
+}
+
+scores_ptr decay_scores(const scores_ptr& s) {
+  if (!s) return nullptr;
+  auto out = std::make_shared<sample_scores>();
+  out->n = s->n;
+  for (const score_part& p : s->parts) {
+    if (p.age + 1 > score_horizon) continue;
+    score_part q = p;
+    q.age = p.age + 1;
+    q.scale *= score_decay;
+    out->parts.push_back(std::move(q));
+  }
+  if (out->parts.empty()) return nullptr;
+  return out;
+}
+
+scores_ptr add_weighted_scores(const scores_ptr& s, std::size_t n, const scores_ptr& t,
+                               const std::vector<std::uint32_t>& cols, const std::vector<double>& r,
+                               std::size_t per_row) {
+  if (!t) return s;
+  auto extra = std::make_shared<sample_scores>();
+  extra->n = n;
+  for (const score_part& p : t->parts) {
+    std::vector<double> coeff(n * p.k, 0.0);
+    std::vector<std::uint32_t> rows(n, 0);
+    const bool per_draw = p.table_row != nullptr;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Per-draw inputs: a mix spans several input rows; keep the dominant row's share.
+      std::uint32_t keep_row = 0;
+      if (per_draw) {
+        std::size_t best = 0;
+        for (std::size_t j = 1; j < per_row; ++j)
+          if (r[i * per_row + j] > r[i * per_row + best]) best = j;
+        keep_row = input_row(p, p.pick[cols[i * per_row + best]]);
+        rows[i] = keep_row;
+      }
+      for (std::size_t j = 0; j < per_row; ++j) {
+        const double w = r[i * per_row + j];
+        if (w == 0.0) continue;
+        const std::uint32_t t_row = p.pick[cols[i * per_row + j]];
+        if (per_draw && input_row(p, t_row) != keep_row) continue;
+        const double* c = p.table->data() + std::size_t(t_row) * p.k;
+        for (std::size_t k = 0; k < p.k; ++k) coeff[i * p.k + k] += w * p.scale * c[k];
+      }
+    }
+    extra->parts.push_back(dense_part(p, n, std::move(coeff), std::move(rows), per_draw));
+  }
+  return add_scores(s, extra);
+}
+
+void accumulate_gradient(const scores_ptr& s, const std::vector<double>& g) {
+  if (!s) return;
+  if (g.size() != s->n) throw error("internal: gradient weights and scores differ in size");
+  for (const score_part& p : s->parts) {
+    fa_state& st = *p.rec->owner;
+    const std::size_t in = st.model->input_size();
+    const std::size_t params = st.model->parameters().size();
+    if (st.pending.size() != params) st.pending.assign(params, 0.0);
+    for (const auto& [row, v] : per_input_row(p, g))
+      st.model->backward(p.rec->inputs.data() + std::size_t(row) * in, v.data(), st.pending.data());
+    touched().insert(p.rec->owner);
+  }
+}
+
+void apply_pending_gradients() {
+  for (const auto& st : touched()) {
+    if (!st->opt) st->opt = std::make_unique<optimizer>(st->model->parameters().size(), st->learning_rate);
+    st->opt->step(st->model->parameters(), st->pending);
+    std::fill(st->pending.begin(), st->pending.end(), 0.0);
+  }
+  touched().clear();
+}
+
+void record_error(const std::string& label, double err) {
+  auto& r = error_table()[label];
+  r.label = label;
+  ++r.count;
+  r.sum_sq += err * err;
+  r.sum_abs += std::abs(err);
+  r.max_abs = std::max(r.max_abs, std::abs(err));
+}
+
+} // namespace ces::detail
+
+namespace ces {
+
+std::vector<train_record> recorded_errors() {
+  std::vector<train_record> out;
+  for (const auto& [label, r] : detail::error_table()) out.push_back(r);
+  return out;
+}
+
+void clear_recorded_errors() { detail::error_table().clear(); }
+
+} // namespace ces
+
+// ---- tracked_double (tracked.hpp) ----
+
+namespace ces::detail {
+
+gradient_ptr combine_gradients(double a, const gradient_ptr& ga, double b, const gradient_ptr& gb) {
+  if ((!ga || a == 0.0) && (!gb || b == 0.0)) return nullptr;
+  auto out = std::make_shared<value_gradient>();
+  auto add = [&](double f, const gradient_ptr& g) {
+    if (!g || f == 0.0) return;
+    for (const gradient_entry& e : g->entries) {
+      auto same = std::find_if(out->entries.begin(), out->entries.end(), [&](const gradient_entry& o) {
+        return o.rec == e.rec && o.row == e.row;
+      });
+      if (same == out->entries.end()) {
+        gradient_entry c = e;
+        for (double& v : c.coeff) v *= f;
+        out->entries.push_back(std::move(c));
+      } else {
+        for (std::size_t k = 0; k < e.coeff.size(); ++k) same->coeff[k] += f * e.coeff[k];
+      }
+    }
+  };
+  add(a, ga);
+  add(b, gb);
+  return out;
+}
+
+gradient_ptr expectation_gradient(const scores_ptr& s, const std::vector<double>& centred) {
+  if (!s) return nullptr;
+  auto out = std::make_shared<value_gradient>();
+  for (const score_part& p : s->parts)
+    for (auto& [row, v] : per_input_row(p, centred)) out->entries.push_back({p.rec, row, std::move(v)});
+  return out;
+}
+
+void train_tracked(double value, const gradient_ptr& g, double target, const char* label) {
+  if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  if (!training()) {
+    record_error(label ? label : "unnamed", value - target);
+    return;
+  }
+  if (!g) return;
+  const double err = value - target; // d/dv of (v - t)^2 / 2
+  for (const gradient_entry& e : g->entries) {
+    fa_state& st = *e.rec->owner;
+    const std::size_t params = st.model->parameters().size();
+    if (st.pending.size() != params) st.pending.assign(params, 0.0);
+    std::vector<double> v(e.coeff.size());
+    for (std::size_t k = 0; k < v.size(); ++k) v[k] = err * e.coeff[k];
+    st.model->backward(e.rec->inputs.data() + e.row * st.model->input_size(), v.data(), st.pending.data());
+    touched().insert(e.rec->owner);
+  }
+  apply_pending_gradients();
+}
+
+} // namespace ces::detail

@@ -1,0 +1,296 @@
+// Learning through program code (spec §5): exact gradients of exact expected losses, compared
+// with finite differences to rounding, and learning tasks whose only path from the network to
+// the target goes through program code.
+#include "support.hpp"
+
+#include <random>
+
+using namespace ces;
+
+namespace {
+
+struct training_mode {
+  training_mode() { ces::set_training(true); }
+  ~training_mode() { ces::set_training(false); }
+};
+
+// The gradient the machinery computes for -log P(x == target), without applying it.
+template <class Net>
+std::vector<double> machinery_gradient(Net& net, const prob<int>& x, int target) {
+  double pt = mass(x, target);
+  std::vector<double> g(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    g[i] = -x.weight(i) * ((x.values()[i] == target ? 1.0 / pt : 0.0) - 1.0);
+  auto& st = net.detail_state();
+  detail::accumulate_gradient(x.scores(), g);
+  std::vector<double> grad = st.pending;
+  std::fill(st.pending.begin(), st.pending.end(), 0.0);
+  return grad;
+}
+
+// Central finite differences of loss() in every parameter of net.
+template <class Net, class Loss>
+std::vector<double> finite_differences(Net& net, Loss&& loss) {
+  ces::set_training(false);
+  auto params = net.model().parameters();
+  std::vector<double> fd(params.size());
+  const double h = 1e-6;
+  for (std::size_t j = 0; j < params.size(); ++j) {
+    const double keep = params[j];
+    params[j] = keep + h;
+    const double up = loss();
+    params[j] = keep - h;
+    const double down = loss();
+    params[j] = keep;
+    fd[j] = (up - down) / (2 * h);
+  }
+  ces::set_training(true);
+  return fd;
+}
+
+void require_close(const std::vector<double>& a, const std::vector<double>& b) {
+  REQUIRE(a.size() == b.size());
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    INFO("parameter " << j << ": machinery " << a[j] << ", finite difference " << b[j]);
+    CHECK(a[j] == Approx(b[j]).margin(1e-7).epsilon(1e-5));
+  }
+}
+
+} // namespace
+
+TEST_CASE("exact gradient of a categorical output", "[learning]") {
+  training_mode on;
+  fa<std::vector<double>, prob<int>> net(fa_name{"cat"}, twoLayerNeuronet, 3, 3, 4);
+  const std::vector<double> in{0.3, -0.7, 1.1};
+  const prob<int> y = net.eval(in);
+  REQUIRE(y.is_exact());
+  REQUIRE(y.scores());
+  const auto grad = machinery_gradient(net, y, 2);
+  const auto fd = finite_differences(net, [&] { return -std::log(mass(net.eval(in), 2)); });
+  require_close(grad, fd);
+}
+
+TEST_CASE("exact gradient through type-I arithmetic and merged atoms", "[learning]") {
+  training_mode on;
+  fa<std::vector<double>, prob<int>> a(fa_name{"a"}, linear, 2, 3);
+  fa<std::vector<double>, prob<int>> b(fa_name{"b"}, linear, 2, 2);
+  const std::vector<double> in{0.5, -0.2};
+  auto program = [&] {
+    prob<int> s = a.eval(in) + b.eval(in) * 2; // atoms merge: 0+2 == 2+0
+    return s;
+  };
+  const prob<int> s = program();
+  REQUIRE(s.is_exact());
+  // One accumulation reaches both approximators.
+  const auto ga = machinery_gradient(a, s, 2);
+  const auto gb = b.detail_state().pending;
+  std::fill(b.detail_state().pending.begin(), b.detail_state().pending.end(), 0.0);
+  const auto fa_ = finite_differences(a, [&] { return -std::log(mass(program(), 2)); });
+  require_close(ga, fa_);
+  const auto fb = finite_differences(b, [&] { return -std::log(mass(program(), 2)); });
+  require_close(gb, fb);
+}
+
+TEST_CASE("exact gradient through a branch in a problock", "[learning]") {
+  training_mode on;
+  fa<std::vector<double>, prob<int>> net(fa_name{"branch"}, twoLayerNeuronet, 2, 3, 3);
+  const std::vector<double> in{1.0, 0.25};
+  prob<int> offset = {{0, 0.3}, {5, 0.7}};
+  auto program = [&] {
+    prob<int> c = net.eval(in);
+    prob<int> cmd;
+    problock(inputs(c, offset), outputs(cmd), [&](int& c, int& offset, int& cmd) {
+      if (c == 2)
+        cmd = 1;
+      else if (offset > 2)
+        cmd = 0;
+      else
+        cmd = 1;
+    });
+    return cmd;
+  };
+  const prob<int> cmd = program();
+  REQUIRE(cmd.scores());
+  const auto g = machinery_gradient(net, cmd, 1);
+  const auto fd = finite_differences(net, [&] { return -std::log(mass(program(), 1)); });
+  require_close(g, fd);
+}
+
+TEST_CASE("exact gradient through multiply of exact values", "[learning]") {
+  training_mode on;
+  fa<std::vector<double>, prob<int>> net(fa_name{"bayes"}, linear, 1, 3);
+  const std::vector<double> in{0.8};
+  prob<int> prior = {{0, 0.2}, {1, 0.3}, {2, 0.5}};
+  auto program = [&] { return multiply(prior, net.eval(in)); };
+  const prob<int> post = program();
+  const auto g = machinery_gradient(net, post, 0);
+  const auto fd = finite_differences(net, [&] { return -std::log(mass(program(), 0)); });
+  require_close(g, fd);
+}
+
+TEST_CASE("learning through a branch in a problock only", "[learning][statistics]") {
+  // The network sees a feature u; the program decides cmd = (h > 0.5) inside a problock on the
+  // network's output distribution h over [0, 1]; only cmd is trained, towards [u > 0].
+  ces_test::sampling s(200, 11);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> net(fa_name{"decider"}, twoLayerNeuronet, 1, 1, 6);
+  net.learning_rate(0.02);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto decide = [&](double feature) {
+    prob<double> h = net.eval(std::vector<double>{feature});
+    prob<int> cmd;
+    problock(inputs(h), outputs(cmd), [&](double& h, int& cmd) { cmd = h > 0.5 ? 1 : 0; });
+    return cmd;
+  };
+  for (int step = 0; step < 3000; ++step) {
+    const double f = u(rng);
+    decide(f).train(f > 0.0 ? 1 : 0);
+  }
+  ces::set_training(false);
+  int correct = 0;
+  const int tests = 400;
+  for (int t = 0; t < tests; ++t) {
+    const double f = u(rng);
+    correct += (P(decide(f) == 1) > 0.5) == (f > 0.0);
+  }
+  // Chance is 50%; the task is separable but for the inputs next to 0.
+  CHECK(correct >= 0.9 * tests);
+}
+
+TEST_CASE("learning a Bayes filter's likelihood through multiply", "[learning][statistics]") {
+  // A prior over [0, 1] is multiplied with the network's output; the posterior is trained on
+  // the true value, which the feature determines. Gradients reach the network only through
+  // multiply's kernel-density responsibilities.
+  ces_test::sampling s(300, 12);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> net(fa_name{"sensor"}, twoLayerNeuronet, 1, 1, 8);
+  net.learning_rate(0.02);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  auto posterior = [&](double truth) {
+    prob<double> prior = UNIFORM1D(0.0, 1.0) + 0.0; // sampled, no density
+    return multiply(prior, net.eval(std::vector<double>{truth * 2.0 - 1.0}));
+  };
+  double before = 0.0, after = 0.0;
+  const int tests = 100;
+  {
+    ces::set_training(false);
+    std::mt19937_64 test_rng(77);
+    for (int t = 0; t < tests; ++t) {
+      const double truth = u(test_rng);
+      before += std::abs(mean(posterior(truth)) - truth);
+    }
+    ces::set_training(true);
+  }
+  for (int step = 0; step < 3000; ++step) {
+    const double truth = u(rng);
+    posterior(truth).train(truth);
+  }
+  ces::set_training(false);
+  std::mt19937_64 test_rng(77);
+  for (int t = 0; t < tests; ++t) {
+    const double truth = u(test_rng);
+    after += std::abs(mean(posterior(truth)) - truth);
+  }
+  before /= tests;
+  after /= tests;
+  INFO("mean absolute error before " << before << ", after " << after);
+  CHECK(after < 0.5 * before);
+  CHECK(after < 0.08);
+}
+
+TEST_CASE("outside training mode train() records errors and changes nothing", "[learning]") {
+  ces::set_training(false);
+  ces::clear_recorded_errors();
+  fa<std::vector<double>, prob<int>> net(fa_name{"frozen"}, linear, 1, 2);
+  const std::vector<double> before(net.model().parameters().begin(), net.model().parameters().end());
+  const prob<int> y = net.eval(std::vector<double>{1.0});
+  REQUIRE_FALSE(y.scores());
+  y.train(1, "target");
+  y.train(0, "target");
+  const std::vector<double> after(net.model().parameters().begin(), net.model().parameters().end());
+  CHECK(before == after);
+  const auto rec = ces::recorded_errors();
+  REQUIRE(rec.size() == 1);
+  CHECK(rec[0].label == "target");
+  CHECK(rec[0].count == 2);
+  CHECK(rec[0].sum_abs == 1.0); // one of the two targets is not the most probable class
+}
+
+TEST_CASE("approximator sizes are checked and named", "[learning][errors]") {
+  using Catch::Matchers::Contains;
+  fa<std::vector<double>, prob<int>> net(fa_name{"netLeft"}, twoLayerNeuronet, 5);
+  (void)net.eval(std::vector<double>(300, 0.0));
+  CHECK_THROWS_WITH(net.eval(std::vector<double>(299, 0.0)),
+                    Contains("netLeft") && Contains("299") && Contains("300"));
+  CHECK_THROWS_WITH((fa<std::vector<double>, prob<double>>(fa_name{"wide"}, linear, 4, 3)),
+                    Contains("wide") && Contains("one-dimensional"));
+  CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(fa_name{"odd"}, twoLayerNeuronet, 1, 2)),
+                    Contains("odd") && Contains("twoLayerNeuronet takes 1 or 3 numbers"));
+  CHECK_THROWS_WITH(net.learning_rate(-1.0), Contains("netLeft") && Contains("learning rate"));
+}
+
+TEST_CASE("exact gradient of an expectation, and a plain number trained (paper §3.2)",
+          "[learning]") {
+  training_mode on;
+  fa<std::vector<double>, prob<int>> net(fa_name{"orientation"}, twoLayerNeuronet, 2, 4, 3);
+  const std::vector<double> in{0.1, 0.9};
+  auto program = [&] {
+    prob<double> orientation = prob<double>(net.eval(in)) * 0.5;
+    tracked_double turn_cmd = expectation(orientation) + 3.1415;
+    return turn_cmd;
+  };
+  const tracked_double t = program();
+  REQUIRE(t.gradient());
+  const double target = 4.0;
+  // Gradient of (t - target)^2 / 2 from the tracked gradient's entries.
+  std::vector<double> grad(net.model().parameters().size(), 0.0);
+  for (const auto& e : t.gradient()->entries) {
+    std::vector<double> v(e.coeff);
+    for (double& c : v) c *= (t.value() - target);
+    net.model().backward(e.rec->inputs.data() + e.row * net.model().input_size(), v.data(), grad.data());
+  }
+  const auto fd = finite_differences(net, [&] {
+    const double v = program().value();
+    return 0.5 * (v - target) * (v - target);
+  });
+  require_close(grad, fd);
+}
+
+TEST_CASE("a plain number computed from an expectation learns with .train()", "[learning]") {
+  // Paper §3.2: the network estimates an orientation, the turn command is computed from it in
+  // plain code, and only the turn command is trained.
+  ces_test::sampling s(200, 21);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> net(fa_name{"wall"}, twoLayerNeuronet, 2, 1, 6);
+  net.learning_rate(0.02);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(0.2, 2.9);
+  auto turn = [&](double a) {
+    prob<double> orientation = net.eval(std::vector<double>{std::cos(a), std::sin(a)}) * M_PI;
+    tracked_double turn_cmd = expectation(orientation) + 3.1415;
+    return turn_cmd;
+  };
+  auto error_over = [&](int n) {
+    std::mt19937_64 test(99);
+    double e = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double a = angle(test);
+      e += std::abs(turn(a).value() - (a + 3.1415));
+    }
+    return e / n;
+  };
+  ces::set_training(false);
+  const double before = error_over(100);
+  ces::set_training(true);
+  for (int step = 0; step < 3000; ++step) {
+    const double a = angle(rng);
+    turn(a).train(a + 3.1415);
+  }
+  ces::set_training(false);
+  const double after = error_over(100);
+  INFO("mean absolute turn error before " << before << " rad, after " << after << " rad");
+  CHECK(after < 0.25 * before);
+  CHECK(after < 0.15);
+}
