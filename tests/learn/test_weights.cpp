@@ -224,7 +224,9 @@ TEST_CASE("refused: unreadable, empty, bad JSON, truncated, not a weight file", 
   temp_dir d;
   auto a = net(3, 4, 2, 1);
   const std::vector<ces::named_approximator> fas{{"net", a.get()}};
-  expect_refused(d.file("missing.json"), fas, {"cannot be read"});
+  expect_refused(d.file("missing.json"), fas, {"cannot be read", "No such file"});
+  fs::create_directories(d.file("dir.json"));
+  expect_refused(d.file("dir.json"), fas, {"cannot be read", "not a regular file"});
   write_bytes(d.file("empty.json"), "");
   expect_refused(d.file("empty.json"), fas, {"empty"});
   write_bytes(d.file("bad.json"), "{ \"format\": ces-weights }");

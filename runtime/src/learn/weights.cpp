@@ -32,11 +32,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -136,15 +133,31 @@ std::string json_string(const std::string& s, const std::string& what) {
 std::string errno_text(int e) { return std::strerror(e); }
 
 std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
     const int e = errno;
     throw error("weight file '" + path + "': cannot be read (" + errno_text(e) + ")");
   }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad()) throw error("weight file '" + path + "': read error");
-  return std::move(ss).str();
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw error("weight file '" + path + "': cannot be read (not a regular file)");
+  }
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw error("weight file '" + path + "': read error (" + errno_text(e) + ")");
+    }
+    text.append(buf, std::size_t(n));
+  }
+  ::close(fd);
+  return text;
 }
 
 // Buffered output to the temporary file.
@@ -161,9 +174,9 @@ public:
     while (left > 0) {
       const ssize_t n = ::write(fd_, p, left);
       if (n < 0) {
-        if (errno == EINTR) continue;
-        throw error("cannot write temporary weight file '" + tmp_ + "' (" + errno_text(errno) +
-                    ")");
+        const int e = errno;
+        if (e == EINTR) continue;
+        throw error("cannot write temporary weight file '" + tmp_ + "' (" + errno_text(e) + ")");
       }
       p += n;
       left -= std::size_t(n);
@@ -196,9 +209,10 @@ void atomic_write(const std::string& path, Produce produce) {
                   std::to_string(counter++)))
               .string();
     fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST)
+    const int e = errno;
+    if (fd < 0 && e != EEXIST)
       throw error("cannot save weights to '" + path + "': cannot create '" + tmp + "' (" +
-                  errno_text(errno) + ")");
+                  errno_text(e) + ")");
   }
   if (fd < 0)
     throw error("cannot save weights to '" + path + "': no free temporary file name");
@@ -211,17 +225,22 @@ void atomic_write(const std::string& path, Produce produce) {
     fd_sink sink(fd, tmp);
     produce(sink);
     sink.flush();
-    if (::fsync(fd) != 0)
+    if (::fsync(fd) != 0) {
+      const int e = errno;
       throw error("cannot save weights to '" + path + "': fsync of '" + tmp + "' failed (" +
-                  errno_text(errno) + ")");
+                  errno_text(e) + ")");
+    }
     const int c = ::close(fd);
+    const int ce = errno;
     fd = -1;
     if (c != 0)
       throw error("cannot save weights to '" + path + "': closing '" + tmp + "' failed (" +
-                  errno_text(errno) + ")");
-    if (::rename(tmp.c_str(), path.c_str()) != 0)
+                  errno_text(ce) + ")");
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+      const int e = errno;
       throw error("cannot save weights to '" + path + "': rename from '" + tmp + "' failed (" +
-                  errno_text(errno) + ")");
+                  errno_text(e) + ")");
+    }
   } catch (...) {
     if (fd >= 0) ::close(fd);
     ::unlink(tmp.c_str());
