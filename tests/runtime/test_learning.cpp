@@ -294,3 +294,43 @@ TEST_CASE("a plain number computed from an expectation learns with .train()", "[
   CHECK(after < 0.25 * before);
   CHECK(after < 0.15);
 }
+
+TEST_CASE("sampled gradient through a branch matches the exact gradient", "[learning][statistics]") {
+  // h = net(in) is a 32-bin histogram over [0, 1]; cmd = (h > 0.5) in a problock. The exact
+  // expected loss -log P(cmd = 1) = -log(sum of the upper 16 bins) has an exact gradient by
+  // finite differences. The machinery's estimate from N stratified draws must match it: stated
+  // tolerance 2% of the largest gradient entry, for at least 95% of the parameters (as Birch's
+  // test_grad states a tolerance and a share).
+  ces_test::sampling s(20000, 31);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> net(fa_name{"histogram"}, twoLayerNeuronet, 2, 1, 4);
+  const std::vector<double> in{0.4, -0.3};
+  auto branch = [&] {
+    prob<double> h = net.eval(in);
+    prob<int> cmd;
+    problock(inputs(h), outputs(cmd), [&](double& h, int& cmd) { cmd = h > 0.5 ? 1 : 0; });
+    return cmd;
+  };
+  const prob<int> cmd = branch();
+  REQUIRE_FALSE(cmd.is_exact());
+  const auto grad = machinery_gradient(net, cmd, 1);
+  auto exact_loss = [&] {
+    std::vector<double> a(net.model().output_size());
+    net.model().forward(in.data(), a.data());
+    const double m = *std::max_element(a.begin(), a.end());
+    double all = 0.0, upper = 0.0;
+    for (std::size_t b = 0; b < a.size(); ++b) {
+      const double e = std::exp(a[b] - m);
+      all += e;
+      if (b >= a.size() / 2) upper += e;
+    }
+    return -std::log(upper / all);
+  };
+  const auto fd = finite_differences(net, exact_loss);
+  double largest = 0.0;
+  for (double g : fd) largest = std::max(largest, std::abs(g));
+  std::size_t within = 0;
+  for (std::size_t j = 0; j < fd.size(); ++j) within += std::abs(grad[j] - fd[j]) <= 0.02 * largest;
+  INFO(within << " of " << fd.size() << " parameters within tolerance");
+  CHECK(double(within) >= 0.95 * double(fd.size()));
+}
