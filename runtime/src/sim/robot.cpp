@@ -1,0 +1,260 @@
+// The current robot, GETTARGET's binding table, estimates, and the run's lifecycle.
+#include <ces/config.hpp>
+#include <ces/error.hpp>
+#include <ces/robot.hpp>
+#include <ces/sim.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <unistd.h>
+
+namespace ces {
+
+std::string empty_report_json(); // simulator.cpp
+
+namespace {
+
+std::unique_ptr<robot>& robot_slot() {
+  static std::unique_ptr<robot> r;
+  return r;
+}
+
+std::map<std::string, target_channel, std::less<>>& bindings() {
+  static std::map<std::string, target_channel, std::less<>> b = {
+      {"alphaTarget", target_channel::alpha},
+      {"thetaTarget", target_channel::theta},
+      {"xTarget", target_channel::x},
+      {"yTarget", target_channel::y},
+      {"targetLeft", target_channel::gesture_left},
+      {"targetRight", target_channel::gesture_right},
+      {"gestureTarget", target_channel::gesture},
+  };
+  return b;
+}
+
+// Values GETTARGET handed out, newest last, for attributing record_train(estimate, target).
+struct handout {
+  target_channel channel;
+  double value;
+  bool matched;
+};
+std::deque<handout>& handouts() {
+  static std::deque<handout> h;
+  return h;
+}
+constexpr std::size_t max_handouts = 64;
+
+const std::pair<std::string_view, target_channel> channel_names[] = {
+    {"x", target_channel::x},
+    {"y", target_channel::y},
+    {"theta", target_channel::theta},
+    {"alpha", target_channel::alpha},
+    {"gesture_left", target_channel::gesture_left},
+    {"gesture_right", target_channel::gesture_right},
+    {"gesture", target_channel::gesture},
+};
+
+std::optional<target_channel> channel_by_name(std::string_view n) {
+  for (const auto& [name, c] : channel_names)
+    if (name == n) return c;
+  return std::nullopt;
+}
+
+std::string bound_names_list() {
+  std::string s;
+  for (const auto& [name, c] : bindings()) {
+    if (!s.empty()) s += ", ";
+    s += name;
+  }
+  return s;
+}
+
+// The truth of channel c now, or nothing when the run is over.
+std::optional<double> truth_now(target_channel c) {
+  try {
+    return current_robot().target(c);
+  } catch (const time_up&) {
+    return std::nullopt;
+  }
+}
+
+} // namespace
+
+std::string_view channel_name(target_channel c) {
+  for (const auto& [name, ch] : channel_names)
+    if (ch == c) return name;
+  return "?";
+}
+
+sim_options& default_sim_options() {
+  static sim_options o;
+  return o;
+}
+
+robot& current_robot() {
+  std::unique_ptr<robot>& r = robot_slot();
+  if (!r) {
+    sim_options o = default_sim_options();
+    if (o.world_path.empty())
+      if (const char* w = std::getenv("CES_WORLD"); w && *w) o.world_path = w;
+    world w = o.world_path.empty() ? default_world() : load_world(o.world_path);
+    r = std::make_unique<simulator>(std::move(w), std::move(o));
+  }
+  return *r;
+}
+
+void set_robot(std::unique_ptr<robot> r) {
+  handouts().clear();
+  robot_slot() = std::move(r);
+}
+
+bool has_robot() { return static_cast<bool>(robot_slot()); }
+
+simulator* current_simulator() { return dynamic_cast<simulator*>(robot_slot().get()); }
+
+void bind_target(std::string name, target_channel c) {
+  if (name.empty()) throw error("bind_target: the name is empty");
+  bindings()[std::move(name)] = c;
+}
+
+void unbind_target(std::string_view name) {
+  auto& b = bindings();
+  if (auto it = b.find(name); it != b.end()) b.erase(it);
+}
+
+target_channel bound_channel(std::string_view name) {
+  const auto& b = bindings();
+  if (auto it = b.find(name); it != b.end()) return it->second;
+  throw error(fmt::format("GETTARGET: no ground truth is bound to the name '{}' (bound: {}; "
+                          "ces::bind_target(name, channel) adds one)",
+                          name, bound_names_list()));
+}
+
+std::vector<std::pair<std::string, target_channel>> target_bindings() {
+  return {bindings().begin(), bindings().end()};
+}
+
+std::string target_name_from_expression(std::string_view e) {
+  std::string s;
+  for (char ch : e)
+    if (!std::isspace(static_cast<unsigned char>(ch))) s += ch;
+  // Strip a leading '&' and enclosing parentheses, in any order: "&(x)", "(&x)".
+  for (bool changed = true; changed && !s.empty();) {
+    changed = false;
+    if (s.front() == '&') {
+      s.erase(0, 1);
+      changed = true;
+    }
+    if (s.size() >= 2 && s.front() == '(' && s.back() == ')') {
+      s = s.substr(1, s.size() - 2);
+      changed = true;
+    }
+  }
+  if (s.empty()) throw error(fmt::format("GETTARGET({}): no variable name", e));
+  return s;
+}
+
+double get_target_value(std::string_view name) {
+  const target_channel c = bound_channel(name);
+  robot& r = current_robot();
+  const double v = r.target(c);
+  auto& h = handouts();
+  h.push_back({c, v, false});
+  if (h.size() > max_handouts) h.pop_front();
+  r.note_target(name, c, v);
+  return v;
+}
+
+void record_estimate(std::string_view name, double estimate) {
+  std::optional<target_channel> c = channel_by_name(name);
+  if (!c) c = bound_channel(name);
+  if (!has_robot()) return;
+  if (const auto truth = truth_now(*c)) current_robot().note_estimate(*c, estimate, *truth);
+}
+
+void record_train(double estimate, double target) {
+  if (!has_robot()) return;
+  auto& h = handouts();
+  for (auto it = h.rbegin(); it != h.rend(); ++it) {
+    if (!it->matched && it->value == target) {
+      it->matched = true;
+      current_robot().note_estimate(it->channel, estimate, it->value);
+      return;
+    }
+  }
+  current_robot().note_unattributed_train();
+}
+
+void record_train(double estimate, double target, std::string_view target_name) {
+  const target_channel c = bound_channel(target_name);
+  if (!has_robot()) return;
+  auto& h = handouts();
+  for (auto it = h.rbegin(); it != h.rend(); ++it)
+    if (!it->matched && it->channel == c && it->value == target) {
+      it->matched = true;
+      break;
+    }
+  current_robot().note_estimate(c, estimate, target);
+}
+
+void trace_values(std::string_view name, std::span<const double> values) {
+  if (has_robot()) current_robot().note_trace_values(name, values);
+}
+
+std::string finish_run() {
+  std::unique_ptr<robot>& r = robot_slot();
+  std::string text;
+  if (r) {
+    r->finish();
+    if (simulator* s = current_simulator()) text = s->report_json();
+    set_robot(nullptr);
+  } else if (!default_sim_options().report_path.empty()) {
+    text = empty_report_json();
+    write_file_atomically(default_sim_options().report_path, text);
+  }
+  return text;
+}
+
+int run_robot_program(const std::function<int()>& f) {
+  int status = 0;
+  try {
+    status = f();
+  } catch (const time_up&) {
+    status = 0;
+  } catch (...) {
+    try {
+      finish_run();
+    } catch (...) {
+    }
+    throw;
+  }
+  finish_run();
+  return status;
+}
+
+void write_file_atomically(const std::string& path, std::string_view text) {
+  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw error(fmt::format("cannot write '{}'", tmp));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !flushed || !closed) {
+    std::remove(tmp.c_str());
+    throw error(fmt::format("cannot write '{}'", path));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw error(fmt::format("cannot rename '{}' to '{}'", tmp, path));
+  }
+}
+
+} // namespace ces

@@ -1,0 +1,26 @@
+# Tests of the robot interface and the corridor simulator (issue 5).
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_executable(ces_sim_tests
+  main.cpp
+  programs.cpp
+  test_camera.cpp
+  test_collisions.cpp
+  test_geometry.cpp
+  test_interface.cpp
+  test_noise.cpp
+  test_odometry.cpp
+  test_programs.cpp
+  test_world.cpp
+)
+target_link_libraries(ces_sim_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_options(ces_sim_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(ces_sim_tests PRIVATE
+  CES_SIM_TEST_WORLD="${PROJECT_SOURCE_DIR}/runtime/share/ces/worlds/corridor.json")
+catch_discover_tests(ces_sim_tests TEST_PREFIX "sim: ")
+
+# The real-time factor (a measurement, not a test assertion: see docs/simulator.md).
+add_executable(ces_sim_speed sim_speed.cpp programs.cpp)
+target_link_libraries(ces_sim_speed PRIVATE ces::runtime nlohmann_json::nlohmann_json)

@@ -1,0 +1,347 @@
+// The robot interface: the capital names, GETTARGET's bindings, estimates, time, the report
+// and the trace, determinism.
+#include "support.hpp"
+
+#include <ces/program.hpp>
+
+#include <array>
+#include <set>
+#include <vector>
+
+using namespace sim_test;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+// Installs a fresh default-style simulator as the current robot.
+ces::simulator& install(ces::sim_options o = quiet_options(), ces::world w = ces::default_world()) {
+  auto s = std::make_unique<ces::simulator>(std::move(w), std::move(o));
+  ces::simulator& ref = *s;
+  ces::set_robot(std::move(s));
+  return ref;
+}
+} // namespace
+
+TEST_CASE("interface: the constants are Table 1's, in centimetres") {
+  install();
+  const ces::world& w = ces::default_world();
+  CHECK(XHOME == Approx(w.home.x * 100));
+  CHECK(YHOME == Approx(w.home.y * 100));
+  CHECK(XA == Approx(w.a.x * 100));
+  CHECK(YA == Approx(w.a.y * 100));
+  CHECK(XB == Approx(w.b.x * 100));
+  CHECK(YB == Approx(w.b.y * 100));
+  CHECK(MAXTRANSVEL == Approx(w.robot.max_trans_vel * 100));
+  CHECK(MAXROTVEL == Approx(w.robot.max_rot_vel));
+  // Table 1's goal tests compare y: home first, then A, then B along the corridor.
+  CHECK(YHOME < YA);
+  CHECK(YA < YB);
+  // The start pose faces into the corridor within Table 1's prior UNIFORM1D(0, pi).
+  CHECK(w.home.theta > 0);
+  CHECK(w.home.theta < pi);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: GETTARGET binds by the variable's name") {
+  ces::simulator& sim = install();
+  sim.set_pose({1.25, 7.5, 2.0});
+  double xTarget = 0, yTarget = 0, thetaTarget = 0, alphaTarget = 0;
+  int targetLeft = 7, targetRight = 7;
+  GETTARGET(&xTarget);
+  GETTARGET(&yTarget);
+  GETTARGET(&thetaTarget);
+  GETTARGET(&alphaTarget);
+  GETTARGET(&targetLeft);
+  GETTARGET(& targetRight);
+  CHECK(xTarget == Approx(125));
+  CHECK(yTarget == Approx(750));
+  CHECK(thetaTarget == Approx(2.0));
+  CHECK(alphaTarget == Approx(2.0));
+  CHECK(targetLeft == 0);
+  CHECK(targetRight == 0);
+  sim.set_pose({1.25, 7.5, 4.0});
+  GETTARGET(&alphaTarget);
+  CHECK(alphaTarget == Approx(4.0 - pi)); // the wall orientation is modulo pi
+  // An unbound name is an error that names it.
+  double somethingElse = 0;
+  CHECK_THROWS_AS(GETTARGET(&somethingElse), ces::error);
+  CHECK_THROWS_WITH(GETTARGET(&somethingElse), Catch::Contains("'somethingElse'"));
+  // A binding made by the program.
+  ces::bind_target("somethingElse", ces::target_channel::y);
+  GETTARGET(&somethingElse);
+  CHECK(somethingElse == Approx(750));
+  ces::unbind_target("somethingElse");
+  CHECK_THROWS_AS(GETTARGET(&somethingElse), ces::error);
+  CHECK(ces::target_name_from_expression("& ( xTarget )") == "xTarget");
+  CHECK(ces::target_name_from_expression("(&yTarget)") == "yTarget");
+  CHECK(ces::bound_channel("targetLeft") == ces::target_channel::gesture_left);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: GETODOM takes any struct with rotation and transl; GETSONAR any buffer") {
+  ces::simulator& sim = install();
+  struct {
+    double rotation, transl;
+  } odometryData{1, 1};
+  GETODOM(&odometryData);
+  CHECK(odometryData.rotation == 0);
+  CHECK(odometryData.transl == 0);
+  SETVEL(MAXTRANSVEL, 0);
+  GETODOM(&odometryData);
+  GETODOM(odometryData);
+  CHECK(odometryData.transl > 0);
+  double scan[24];
+  GETSONAR(scan);
+  std::vector<double> v(24);
+  GETSONAR(v);
+  std::array<double, 24> a;
+  GETSONAR(a);
+  std::vector<double> small(23);
+  CHECK_THROWS_AS(GETSONAR(small), ces::error);
+  double image[300];
+  GETIMAGE(image);
+  CHECK(sim.time() == Approx(2.0)); // each read waited for the next 0.5 s reading
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: SETVEL clamps to the robot's limits and refuses NaN") {
+  ces::simulator& sim = install();
+  SETVEL(1000, -100);
+  sim.advance(3);
+  CHECK(sim.true_velocity().x == Approx(sim.get_world().robot.max_trans_vel));
+  CHECK(sim.true_velocity().y == Approx(-sim.get_world().robot.max_rot_vel));
+  CHECK_THROWS_AS(SETVEL(std::nan(""), 0), ces::error);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: HORN brings a person who presses the button; GETBUTTON polls at a tick") {
+  ces::simulator& sim = install();
+  const auto& D = sim.get_world().dispatcher;
+  std::vector<double> delays;
+  for (int i = 0; i < 200; ++i) {
+    const double t0 = sim.time();
+    int polls = 0;
+    for (HORN(); !GETBUTTON();) ++polls;
+    const double delay = sim.time() - t0;
+    CHECK(delay >= D.button_delay_min - 1e-9);
+    CHECK(delay <= D.button_delay_max + sim.get_world().timing.tick + 1e-9);
+    CHECK(polls + 1 == std::llround(delay / sim.get_world().timing.tick));
+    delays.push_back(delay);
+  }
+  double mean = 0;
+  for (double d : delays) mean += d / delays.size();
+  const double sd = (D.button_delay_max - D.button_delay_min) / std::sqrt(12.0);
+  CHECK(mean == Approx((D.button_delay_min + D.button_delay_max) / 2).margin(5 * sd / std::sqrt(200.0)));
+  // Honks away from the delivery points, with no mail, are at the wrong location.
+  CHECK(sim.stats().wrong_location == 200);
+  CHECK(sim.stats().deliveries_completed == 0);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: when the simulated time is used up every robot call throws ces::time_up") {
+  install(quiet_options(2.0));
+  double scan[24];
+  int scans = 0;
+  try {
+    for (;;) {
+      GETSONAR(scan);
+      ++scans;
+    }
+  } catch (const ces::time_up&) {
+  }
+  CHECK(scans == 5); // t = 0, 0.5, 1, 1.5, 2
+  CHECK(ces::current_robot().time() == Approx(2.0));
+  CHECK_THROWS_AS(SETVEL(0, 0), ces::time_up);
+  CHECK_THROWS_AS(HORN(), ces::time_up);
+  CHECK_THROWS_AS(GETBUTTON(), ces::time_up);
+  double xTarget;
+  CHECK_THROWS_AS(GETTARGET(&xTarget), ces::time_up);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: a program that never reads a sensor still sees time pass") {
+  install(quiet_options(1.0));
+  CHECK_THROWS_AS([] {
+    for (;;) SETVEL(10, 0);
+  }(), ces::time_up);
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: estimates reach the report through record_train and record_estimate") {
+  ces::simulator& sim = install();
+  sim.set_pose({1.2, 7.5, 1.5});
+  double xTarget, yTarget, alphaTarget;
+  GETTARGET(&xTarget);
+  ces::record_train(xTarget + 30, xTarget); // 0.3 m off
+  GETTARGET(&yTarget);
+  ces::record_train(yTarget - 40, yTarget); // 0.4 m off
+  GETTARGET(&alphaTarget);
+  ces::record_train(alphaTarget + pi - 0.1, alphaTarget); // 0.1 rad off, modulo pi
+  ces::record_train(1.0, 12345.0);                        // no GETTARGET handed this out
+  ces::record_estimate("theta", 1.5 + 2 * pi + 0.2);       // 0.2 rad off, modulo 2 pi
+  const auto j = nlohmann::json::parse(sim.report_json());
+  CHECK(j["position_rmse_m"].get<double>() == Approx(0.5));
+  CHECK(j["alpha_rmse_rad"].get<double>() == Approx(0.1));
+  CHECK(j["theta_rmse_rad"].get<double>() == Approx(0.2));
+  CHECK(j["orientation_rmse_rad"].get<double>() == Approx(0.2)); // theta when the program has one
+  CHECK(j["unattributed_train_calls"].get<long>() == 1);
+  // The named form: the target's variable name picks the channel.
+  ces::record_train(xTarget, xTarget, "xTarget");
+  CHECK(sim.stats().n_x == 2);
+  CHECK_THROWS_AS(ces::record_estimate("nonsense", 1), ces::error);
+  ces::set_robot(nullptr);
+  // Without a robot nothing is recorded and nothing fails.
+  ces::record_train(1, 2);
+}
+
+TEST_CASE("interface: gesture errors are counted per image with a person") {
+  ces::sim_options o = quiet_options();
+  o.dispatcher = true;
+  ces::simulator& sim = install(o);
+  double image[300];
+  int targetLeft, targetRight;
+  long expected_errors = 0, examples = 0;
+  for (int i = 0; i < 400; ++i) {
+    GETIMAGE(image);
+    GETTARGET(&targetLeft);
+    GETTARGET(&targetRight);
+    const bool wrong = i % 4 == 0; // a classifier that gets every fourth image wrong
+    ces::record_train(wrong ? 1.0 - targetLeft : 0.9 * targetLeft, targetLeft);
+    ces::record_train(0.8 * targetRight + 0.1, targetRight);
+    expected_errors += wrong;
+    ++examples;
+  }
+  const auto j = nlohmann::json::parse(sim.report_json());
+  CHECK(j["gesture_test_examples"].get<long>() == examples - 1); // the last image is still open
+  sim.finish();
+  const auto k = nlohmann::json::parse(sim.report_json());
+  CHECK(k["gesture_test_examples"].get<long>() == examples);
+  CHECK(k["gesture_error_rate"].get<double>() == Approx(double(expected_errors) / examples));
+  ces::set_robot(nullptr);
+}
+
+TEST_CASE("interface: --report has spec §6's keys; --trace has one JSON line per scan") {
+  const std::string report = temp_path("keys_report.json"), trace = temp_path("keys_trace.jsonl");
+  ces::sim_options o = quiet_options(30);
+  o.report_path = report;
+  o.trace_path = trace;
+  o.people = true;
+  install(o);
+  const int status = ces::run_robot_program([] {
+    double scan[24], xTarget;
+    SETVEL(20, 0.1);
+    for (;;) {
+      GETSONAR(scan);
+      GETTARGET(&xTarget);
+      ces::record_train(xTarget + 10, xTarget);
+      const double samples[3] = {1, 2, 3};
+      ces::trace_values("xSamples", samples);
+    }
+    return 0;
+  });
+  CHECK(status == 0);
+  CHECK_FALSE(ces::has_robot());
+  const auto j = nlohmann::json::parse(read_text(report));
+  for (const char* key : {"sim_seconds", "wall_seconds", "deliveries_requested", "deliveries_completed",
+                          "wrong_location", "collisions", "position_rmse_m", "delivery_error_max_m",
+                          "orientation_rmse_rad", "gesture_test_examples", "gesture_error_rate"}) {
+    INFO(key);
+    REQUIRE(j.contains(key));
+    const bool no_samples = std::string(key) == "delivery_error_max_m" || std::string(key) == "orientation_rmse_rad" ||
+                            std::string(key) == "gesture_error_rate";
+    if (no_samples)
+      CHECK(j[key].is_null()); // nothing to measure in this run: null, never a made-up number
+    else
+      CHECK(j[key].is_number());
+  }
+  CHECK(j["sim_seconds"].get<double>() == Approx(30));
+  CHECK(j["position_rmse_m"].get<double>() == Approx(0.1));
+  // No temporary files are left beside the outputs.
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(report).parent_path()))
+    CHECK(e.path().string().find(".tmp.") == std::string::npos);
+  std::istringstream lines(read_text(trace));
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const auto t = nlohmann::json::parse(line);
+    CHECK(t["t"].get<double>() == Approx(0.5 * n));
+    CHECK(t["sonar"].size() == 24);
+    CHECK(t["pose"].size() == 3);
+    CHECK(t["odom_pose"].size() == 3);
+    CHECK(t["odom"].size() == 2);
+    CHECK(t["targets"]["xTarget"].get<double>() == Approx(t["pose"][0].get<double>()).margin(0.01));
+    CHECK(t["estimates"]["x"][0].get<double>() == Approx(t["estimates"]["x"][1].get<double>() + 10));
+    CHECK(t["values"]["xSamples"].size() == 3);
+    ++n;
+  }
+  CHECK(n == 61); // scans at t = 0, 0.5, ..., 30
+}
+
+TEST_CASE("interface: the same seed gives the same run; the program's random stream is untouched") {
+  auto run = [](std::uint64_t seed) {
+    ces::sim_options o = quiet_options(120);
+    o.seed = seed;
+    o.people = true;
+    o.dispatcher = true;
+    ces::simulator& sim = install(o);
+    std::vector<double> seen;
+    try {
+      double scan[24], image[300];
+      SETVEL(30, 0.2);
+      for (int i = 0;; ++i) {
+        GETSONAR(scan);
+        GETIMAGE(image);
+        seen.insert(seen.end(), scan, scan + 24);
+        seen.push_back(image[17]);
+        if (i % 20 == 0) HORN();
+        if (i % 7 == 0) SETVEL(30, -0.2);
+        if (i % 11 == 0) SETVEL(30, 0.3);
+        (void)GETBUTTON();
+      }
+    } catch (const ces::time_up&) {
+    }
+    sim.finish();
+    auto report = deterministic_part(nlohmann::json::parse(sim.report_json()));
+    ces::set_robot(nullptr);
+    return std::make_pair(report, seen);
+  };
+  ces::seed(99);
+  const double before = ces::detail::uniform01();
+  ces::seed(99);
+  const auto a = run(5);
+  const double after = ces::detail::uniform01();
+  CHECK(before == after);
+  const auto b = run(5);
+  const auto c = run(6);
+  CHECK(a.first == b.first);
+  CHECK(a.second == b.second);
+  CHECK(a.first != c.first);
+  CHECK(a.second != c.second);
+}
+
+TEST_CASE("interface: an exception from the program still writes the report, then propagates") {
+  const std::string report = temp_path("error_report.json");
+  std::filesystem::remove(report);
+  ces::sim_options o = quiet_options(100);
+  o.report_path = report;
+  install(o);
+  CHECK_THROWS_AS(ces::run_robot_program([]() -> int {
+                    double scan[24];
+                    GETSONAR(scan);
+                    throw ces::error("the program failed");
+                  }),
+                  ces::error);
+  CHECK(std::filesystem::exists(report));
+  CHECK_FALSE(ces::has_robot());
+}
+
+TEST_CASE("interface: finish_run without a robot writes an empty run's report") {
+  const std::string report = temp_path("empty_report.json");
+  ces::set_robot(nullptr);
+  ces::default_sim_options().report_path = report;
+  ces::finish_run();
+  ces::default_sim_options() = {};
+  const auto j = nlohmann::json::parse(read_text(report));
+  CHECK(j["sim_seconds"].get<double>() == 0);
+  CHECK(j["collisions"].get<long>() == 0);
+}
