@@ -5,6 +5,9 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <cstdlib>
 #include <limits>
 #include <random>
@@ -47,8 +50,20 @@ engine_state& state() {
 
 } // namespace
 
+// Sample buffers are large (8 MB at N = 10^6) and short-lived. glibc returns such blocks to the
+// kernel on free and faults them in again on the next allocation, which made page faults the
+// largest cost of type-I operations (docs/performance.md). Keep freed memory in the process
+// instead: allocations up to 256 MB come from the heap and the heap is trimmed only past 1 GB.
+static void keep_freed_memory() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+#endif
+}
+
 runtime_config& config() {
   static runtime_config c = [] {
+    keep_freed_memory();
     runtime_config r;
     if (std::getenv("CES_SAMPLES")) r.samples = parse_env_uint("CES_SAMPLES", 1, max_samples);
     return r;
