@@ -194,6 +194,29 @@ TEST_CASE("interface: estimates reach the report through record_train and record
   ces::record_train(1, 2);
 }
 
+TEST_CASE("interface: distributions reduce to the channel's natural point estimate") {
+  // alpha's samples straddle the wrap-around: the circular mean (period pi) is near 0, not pi/2.
+  const double alpha[] = {0.05, 0.1, M_PI - 0.05, M_PI - 0.1};
+  CHECK(std::remainder(ces::point_estimate(ces::target_channel::alpha, alpha, {}), M_PI) == Approx(0).margin(1e-12));
+  const double theta[] = {0.1, 2 * M_PI - 0.1}, w[] = {0.75, 0.25};
+  const double t = ces::point_estimate(ces::target_channel::theta, theta, w);
+  CHECK(t > 0);
+  CHECK(t < 0.1);
+  const double x[] = {100, 200}, wx[] = {0.25, 0.75};
+  CHECK(ces::point_estimate(ces::target_channel::x, x, wx) == Approx(175));
+  const double none[] = {1.0, 2.0}, bad[] = {1.0};
+  CHECK_THROWS_AS(ces::point_estimate(ces::target_channel::x, none, bad), ces::error);
+  // Through record_train: the target picks the channel.
+  ces::simulator& sim = install();
+  sim.set_pose({1.2, 7.5, 0.02}); // alpha = 0.02
+  double alphaTarget;
+  GETTARGET(&alphaTarget);
+  ces::record_train(alpha, {}, alphaTarget);
+  CHECK(sim.stats().n_alpha == 1);
+  CHECK(std::sqrt(sim.stats().sq_alpha) == Approx(0.02).margin(1e-9));
+  ces::set_robot(nullptr);
+}
+
 TEST_CASE("interface: gesture errors are counted per image with a person") {
   ces::sim_options o = quiet_options();
   o.dispatcher = true;

@@ -179,11 +179,20 @@ void get_target(T& v, const char* expression) {
 //   GETTARGET(&xTarget)); one that matches none is counted as unattributed.
 // record_train(estimate, target, target_name): the same when the caller knows the target's
 //   variable name (cesc can pass it): the name is looked up in the binding table.
-// All three do nothing when no robot exists. They never throw for a missing robot; an unknown
-// name throws ces::error.
+// The distribution forms take a distribution's atoms or samples and their probabilities
+//   (empty weights: equal) and reduce them to the channel's natural point estimate: the
+//   weighted mean for x, y and the gestures (for a 0/1 gesture: the probability of 1), the
+//   circular mean for theta (period 2 pi) and alpha (period pi), so that a distribution
+//   straddling alpha's wrap-around at 0 / pi is not averaged to pi / 2.
+// All do nothing when no robot exists. They never throw for a missing robot; an unknown name
+// throws ces::error.
 void record_estimate(std::string_view name, double estimate);
 void record_train(double estimate, double target);
 void record_train(double estimate, double target, std::string_view target_name);
+void record_estimate(std::string_view name, std::span<const double> values, std::span<const double> weights);
+void record_train(std::span<const double> values, std::span<const double> weights, double target);
+// The point estimate the distribution forms use.
+double point_estimate(target_channel c, std::span<const double> values, std::span<const double> weights);
 // Adds values to the current trace cycle under `name` (e.g. samples of a distribution).
 void trace_values(std::string_view name, std::span<const double> values);
 

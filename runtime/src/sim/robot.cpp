@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
@@ -203,6 +204,50 @@ void record_train(double estimate, double target, std::string_view target_name) 
       break;
     }
   current_robot().note_estimate(c, estimate, target);
+}
+
+double point_estimate(target_channel c, std::span<const double> values, std::span<const double> weights) {
+  if (values.empty()) throw error(fmt::format("the estimate of {} is an empty distribution", channel_name(c)));
+  if (!weights.empty() && weights.size() != values.size())
+    throw error(fmt::format("the estimate of {}: {} values but {} weights", channel_name(c), values.size(),
+                            weights.size()));
+  const double period = c == target_channel::theta ? 2 * M_PI : c == target_channel::alpha ? M_PI : 0.0;
+  double sw = 0, sx = 0, sy = 0;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double wi = weights.empty() ? 1.0 : weights[i];
+    sw += wi;
+    if (period > 0) {
+      const double a = values[i] * (2 * M_PI / period);
+      sx += wi * std::cos(a);
+      sy += wi * std::sin(a);
+    } else {
+      sx += wi * values[i];
+    }
+  }
+  if (!(sw > 0)) throw error(fmt::format("the estimate of {}: the weights sum to {}", channel_name(c), sw));
+  if (period == 0) return sx / sw;
+  double a = std::atan2(sy, sx) * (period / (2 * M_PI));
+  if (a < 0) a += period;
+  return a >= period ? 0.0 : a;
+}
+
+void record_estimate(std::string_view name, std::span<const double> values, std::span<const double> weights) {
+  std::optional<target_channel> c = channel_by_name(name);
+  if (!c) c = bound_channel(name);
+  record_estimate(channel_name(*c), point_estimate(*c, values, weights));
+}
+
+void record_train(std::span<const double> values, std::span<const double> weights, double target) {
+  if (!has_robot()) return;
+  auto& h = handouts();
+  for (auto it = h.rbegin(); it != h.rend(); ++it) {
+    if (!it->matched && it->value == target) {
+      it->matched = true;
+      current_robot().note_estimate(it->channel, point_estimate(it->channel, values, weights), it->value);
+      return;
+    }
+  }
+  current_robot().note_unattributed_train();
 }
 
 void trace_values(std::string_view name, std::span<const double> values) {
