@@ -31,6 +31,9 @@ template <class F>
 struct density_fn final : detail::log_density<double> {
   explicit density_fn(F f) : f(f) {}
   double operator()(const double& v) const override { return f(v); }
+  void evaluate(const double* v, std::size_t n, double* out) const override {
+    for (std::size_t i = 0; i < n; ++i) out[i] = f(v[i]);
+  }
   F f;
 };
 template <class F>

@@ -44,10 +44,15 @@ prob<T> atoms_by_density(const prob<T>& atoms, const Density& log_q) {
 
 // x's samples reweighted by log_q; an empty optional-like result (size 0) when collapsed.
 template <class T, class Density>
-bool reweight(const prob<T>& x, const Density& log_q, std::vector<double>& w) {
+bool reweight(const prob<T>& x, const prob<T>& y, const Density& log_q, std::vector<double>& w) {
   const std::size_t n = x.size();
   w.resize(n);
-  for (std::size_t i = 0; i < n; ++i) w[i] = std::log(x.weight(i)) + log_q(x.values()[i]);
+  if (y.density())
+    y.density()->evaluate(x.values().data(), n, w.data()); // one virtual call, a tight loop
+  else
+    for (std::size_t i = 0; i < n; ++i) w[i] = log_q(x.values()[i]);
+  if (!x.weights().empty())
+    for (std::size_t i = 0; i < n; ++i) w[i] += std::log(x.weights()[i]);
   if (!weights_from_logs(w)) return false;
   return effective_sample_size(w, n) >= config().multiply_min_ess * static_cast<double>(n);
 }
@@ -132,7 +137,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (y.is_exact()) return atoms_by_density_scored(y, x);
   const auto lqy = log_density_of(y);
   std::vector<double> w;
-  if (reweight(x, lqy, w)) {
+  if (reweight(x, y, lqy, w)) {
     scores_ptr scores;
     if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
     return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
@@ -149,7 +154,7 @@ prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
   if (y.is_exact()) return atoms_by_density(y, log_density_of(x));
   const auto lqy = log_density_of(y);
   std::vector<double> w;
-  if (reweight(x, lqy, w))
+  if (reweight(x, y, lqy, w))
     return resample_if_degenerate(std::vector<vec>(x.values()), std::move(w), decay_scores(x.scores()));
   // Poor overlap: a balanced mixture of both sample sets (multiple importance sampling with the
   // balance heuristic). A pooled point v from either set has weight

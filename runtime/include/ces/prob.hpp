@@ -71,6 +71,10 @@ template <class T>
 struct log_density {
   virtual ~log_density() = default;
   virtual double operator()(const T& v) const = 0;
+  // out[i] = log density at v[i]; kinds override it with a loop the compiler can inline.
+  virtual void evaluate(const T* v, std::size_t n, double* out) const {
+    for (std::size_t i = 0; i < n; ++i) out[i] = (*this)(v[i]);
+  }
 };
 template <class T>
 using density_ptr = std::shared_ptr<const log_density<T>>;
