@@ -28,10 +28,6 @@ function(add_ces_executable name)
   set(_inc "$<TARGET_PROPERTY:${name},INCLUDE_DIRECTORIES>")
   set(_def "$<TARGET_PROPERTY:${name},COMPILE_DEFINITIONS>")
   set(_rt_inc "$<TARGET_PROPERTY:ces::runtime,INTERFACE_INCLUDE_DIRECTORIES>")
-  set(_front_end_args
-      "$<$<BOOL:${_rt_inc}>:-I$<JOIN:${_rt_inc},;-I>>"
-      "$<$<BOOL:${_inc}>:-I$<JOIN:${_inc},;-I>>"
-      "$<$<BOOL:${_def}>:-D$<JOIN:${_def},;-D>>")
 
   set(_sources)
   set(_dirs)
@@ -44,7 +40,10 @@ function(add_ces_executable name)
       set(_out "${CMAKE_CURRENT_BINARY_DIR}/${name}.ces-gen/${_stem}.cpp")
       add_custom_command(
         OUTPUT "${_out}"
-        COMMAND ${_cesc} "${_abs}" -o "${_out}" ${ARG_CESC_OPTIONS} -- ${_front_end_args}
+        COMMAND ${_cesc} "${_abs}" -o "${_out}" ${ARG_CESC_OPTIONS} --
+                "$<$<BOOL:${_rt_inc}>:-I$<JOIN:${_rt_inc},;-I>>"
+                "$<$<BOOL:${_inc}>:-I$<JOIN:${_inc},;-I>>"
+                "$<$<BOOL:${_def}>:-D$<JOIN:${_def},;-D>>"
         DEPENDS "${_abs}" ${_cesc}
         COMMENT "cesc ${_src}"
         COMMAND_EXPAND_LISTS VERBATIM)

@@ -36,7 +36,8 @@ add_executable(cesc tools/cesc.cpp)
 add_executable(ces::cesc ALIAS cesc)
 target_link_libraries(cesc PRIVATE cesc_lib CLI11::CLI11)
 target_compile_options(cesc PRIVATE -Wall -Wextra)
-set_target_properties(cesc PROPERTIES EXPORT_NAME cesc)
+# The installed cesc finds libclang-cpp and libLLVM where it was linked against them.
+set_target_properties(cesc PROPERTIES EXPORT_NAME cesc INSTALL_RPATH_USE_LINK_PATH TRUE)
 
 install(TARGETS cesc EXPORT CESTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/cmake/CESCompiler.cmake DESTINATION ${CES_INSTALL_CMAKEDIR})

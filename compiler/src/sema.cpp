@@ -118,6 +118,7 @@ struct State {
   std::vector<Mine> mine;
   std::vector<std::pair<std::size_t, std::size_t>> conditionRanges;  // generated offsets
   std::vector<Lift> lifts;
+  std::vector<std::pair<std::size_t, std::size_t>> liftRanges;  // generated offsets
   // per header name: what Clang resolved it to
   struct NameRef {
     int block;
@@ -232,6 +233,24 @@ public:
     return true;
   }
   bool VisitCallExpr(CallExpr* c);
+  // Code that does not compile before lifting (a member of the base type called on a prob<>
+  // variable, ...): every prob<> variable in it counts as assigned, so that it is an output.
+  bool VisitRecoveryExpr(RecoveryExpr* r) {
+    if (functionMode_ || probCondition(r)) return true;  // a prob<> condition: only read
+    struct Refs : RecursiveASTVisitor<Refs> {
+      std::vector<const VarDecl*> vars;
+      bool VisitDeclRefExpr(DeclRefExpr* d) {
+        if (const auto* v = dyn_cast<VarDecl>(d->getDecl())) vars.push_back(v);
+        return true;
+      }
+    } refs;
+    refs.TraverseStmt(r);
+    for (const VarDecl* v : refs.vars)
+      if (!inside(v) && isProbType(v->getType()) &&
+          std::find(writes.begin(), writes.end(), v) == writes.end())
+        writes.push_back(v);
+    return true;
+  }
   bool VisitCXXNewExpr(CXXNewExpr* e) {
     problem(e->getBeginLoc(), "allocates memory with 'new'");
     return true;
@@ -627,6 +646,7 @@ bool Scan::allowedCall(const FunctionDecl* fd, std::string& why) {
 
 bool Scan::VisitCallExpr(CallExpr* c) {
   const FunctionDecl* fd = c->getDirectCallee();
+  if (!fd && c->containsErrors()) return true;  // see VisitRecoveryExpr
   if (!fd) {
     if (!isa<CXXPseudoDestructorExpr>(c->getCallee()))
       problem(c->getBeginLoc(), "calls a function through a pointer, which may have effects");
@@ -757,6 +777,7 @@ void Analyzer::lift(IfStmt* s) {
       l.inputs.push_back(d->getNameAsString());
   for (const ValueDecl* d : scan.writes) l.outputs.push_back(d->getNameAsString());
   s_.lifts.push_back(std::move(l));
+  s_.liftRanges.emplace_back(gb, ge);
 }
 
 void Analyzer::checkHeaders() {
@@ -884,6 +905,7 @@ SemaOutput analyze(const SemaInput& in) {
       llvm::errs() << "raw: " << int(r.severity) << " main=" << r.inMain << " gen=" << r.gen << " " << r.file << ":" << r.line << " " << r.message << "\n";
 
   // ---- merge Clang's diagnostics and cesc's own, at .ces locations ----
+  SemaOutput out;
   const SourceText& src = *in.source;
   const Emitted& gen = *in.generated;
   struct Group {
@@ -920,6 +942,13 @@ SemaOutput analyze(const SemaInput& in) {
         if ((boolConversion && contains(state.conditionRanges, r.gen)) ||
             (origin != npos && inBadHeader(origin))) {
           dropping = true;
+          continue;
+        }
+        if (contains(state.liftRanges, r.gen)) {
+          // Code inside an `if` that is lifted may be valid only once its prob<> variables
+          // are plain values: checked again on the lifted text.
+          dropping = true;
+          if (r.severity >= Severity::Error) out.recheck = true;
           continue;
         }
       }
@@ -964,7 +993,6 @@ SemaOutput analyze(const SemaInput& in) {
     groups.push_back(Group{m.origin == npos ? 0 : m.origin, {makeDiagnostic(src, m.origin, m.severity, m.message)}});
   std::stable_sort(groups.begin(), groups.end(),
                    [](const Group& a, const Group& b) { return a.key < b.key; });
-  SemaOutput out;
   for (Group& g : groups)
     for (Diagnostic& d : g.ds) out.diagnostics.push_back(std::move(d));
   if (!ran && collector.diags.empty())

@@ -41,6 +41,7 @@ struct SemaInput {
 struct SemaOutput {
   std::vector<Diagnostic> diagnostics;
   std::vector<Lift> lifts;
+  bool recheck = false;  // errors inside lifted statements were set aside: parse the lifted text
 };
 
 SemaOutput analyze(const SemaInput& in);

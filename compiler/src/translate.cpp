@@ -88,10 +88,12 @@ Result translate(const std::string& displayName, const std::string& fullPath,
   si.args = {"-fsyntax-only", "-std=c++20", "-fno-color-diagnostics", "-fno-caret-diagnostics",
              "-resource-dir", findResourceDir(opt), "-I", findRuntimeInclude(opt)};
   si.args.insert(si.args.end(), opt.extraArgs.begin(), opt.extraArgs.end());
+  auto sites = [&](const Emitted& em) {
+  std::vector<BlockSite> blocks;
   for (std::size_t b = 0; b < lex.problocks.size(); ++b) {
     const ProblockInfo& p = lex.problocks[b];
     const LexEdits::HeaderPieces& hp = le.pieces[b];
-    const auto& offs = first.pieceOffsets[le.headerEdit[b]];
+    const auto& offs = em.pieceOffsets[le.headerEdit[b]];
     BlockSite s;
     s.keyword = p.keyword;
     s.keywordOrigin = p.keywordOffset;
@@ -99,13 +101,16 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     s.closeOrigin = p.closeBrace;
     s.lambda = offs[hp.lambda];
     s.bodyBegin = offs[hp.brace];
-    s.bodyEnd = first.pieceOffsets[le.endEdit[b]][0];
+    s.bodyEnd = em.pieceOffsets[le.endEdit[b]][0];
     for (std::size_t k : hp.inputNames) s.inputNames.push_back(offs[k]);
     for (std::size_t k : hp.outputNames) s.outputNames.push_back(offs[k]);
     s.inputText = hp.inputNameText;
     s.outputText = hp.outputNameText;
-    si.blocks.push_back(std::move(s));
+    blocks.push_back(std::move(s));
   }
+  return blocks;
+  };
+  si.blocks = sites(first);
   SemaOutput so = analyze(si);
   res.diagnostics.insert(res.diagnostics.end(), so.diagnostics.begin(), so.diagnostics.end());
   if (hasErrors(res.diagnostics)) return res;
@@ -138,6 +143,14 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     le.edits.push_back(std::move(post));
   }
   Emitted second = emit(src, le.edits, eo);
+  if (so.recheck) {
+    // Parse the lifted program too: its diagnostics are the ones that count now.
+    si.generated = &second;
+    si.blocks = sites(second);
+    SemaOutput again = analyze(si);
+    res.diagnostics = std::move(again.diagnostics);  // (the first parse had no errors)
+    if (hasErrors(res.diagnostics)) return res;
+  }
   res.ok = true;
   res.output = std::move(second.text);
   return res;

@@ -34,3 +34,20 @@ add_custom_target(update-translate-tests ${_update_commands}
                   DEPENDS cesc
                   COMMENT "Regenerating tests/translate/*.expect and *.cerr from cesc"
                   VERBATIM)
+
+# The CES examples (examples/ces) are run here, where testing is enabled.
+if(TARGET ces_problock)
+  include(${PROJECT_SOURCE_DIR}/examples/ces/tests.cmake)
+endif()
+
+# A separate project builds a CES program with the installed package (cesc, add_ces_executable).
+if(TARGET ces_runtime)
+  add_test(NAME "package: CES program with the installed cesc"
+           COMMAND ${CMAKE_CTEST_COMMAND}
+                   --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer
+                   --build-generator ${CMAKE_GENERATOR}
+                   --build-options -DCMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR}/tests/installed
+                                   -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+                   --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+  set_tests_properties("package: CES program with the installed cesc" PROPERTIES FIXTURES_REQUIRED ces_installed)
+endif()

@@ -1,0 +1,5 @@
+execute_process(COMMAND "${EXE}" --seed 11 OUTPUT_VARIABLE a RESULT_VARIABLE ra)
+execute_process(COMMAND "${EXE}" --seed 11 OUTPUT_VARIABLE b RESULT_VARIABLE rb)
+if(NOT ra EQUAL 0 OR NOT rb EQUAL 0 OR NOT a STREQUAL b)
+  message(FATAL_ERROR "--seed 11 twice: different output or failure:\n${a}\n---\n${b}")
+endif()
