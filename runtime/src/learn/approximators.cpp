@@ -79,10 +79,10 @@ public:
     thread_local std::vector<double> h;
     h.resize(hid_);
     hidden(in, h.data());
-    vector_map(out, Eigen::Index(out_)) =
-        cmatrix_map(w2(), Eigen::Index(out_), Eigen::Index(hid_)) *
-            cvector_map(h.data(), Eigen::Index(hid_)) +
-        cvector_map(b2(), Eigen::Index(out_));
+    const auto H = Eigen::Index(hid_), O = Eigen::Index(out_);
+    vector_map y(out, O);
+    y.noalias() = cmatrix_map(w2(), O, H) * cvector_map(h.data(), H);
+    y += cvector_map(b2(), O);
   }
 
   void backward(const double* in, const double* v, double* grad) const override {
