@@ -127,7 +127,9 @@ void fa_core::ensure(std::size_t in) {
   }
   in_dim_ = in;
   if (in == 0) throw error(fmt::format("fa '{}': an input of size 0", state_->name));
-  const std::size_t raw = out_ == output::histogram ? fa_histogram_bins : out_dim_;
+  const std::size_t raw = out_ == output::histogram    ? fa_histogram_bins
+                          : out_ == output::histograms ? fa_histogram_bins * out_dim_
+                                                       : out_dim_;
   // Initial parameters depend on the program's seed and the approximator's name only, so adding
   // an approximator does not change the others, nor the program's random stream.
   unsigned long long h = 1469598103934665603ull ^ current_seed();
@@ -278,6 +280,128 @@ prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& 
   return prob<double>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
 }
 
+} // namespace
+
+namespace {
+// Softmax of each block of `bins` raw outputs.
+void block_softmax(std::vector<double>& a, std::size_t bins) {
+  for (std::size_t d = 0; d * bins < a.size(); ++d) {
+    std::vector<double> block(a.begin() + std::ptrdiff_t(d * bins), a.begin() + std::ptrdiff_t((d + 1) * bins));
+    softmax(block);
+    std::copy(block.begin(), block.end(), a.begin() + std::ptrdiff_t(d * bins));
+  }
+}
+} // namespace
+
+prob<std::vector<double>> fa_core::eval_histograms(const double* in, std::size_t n) {
+  std::vector<double> p = eval_plain(in, n);
+  const std::size_t bins = fa_histogram_bins, dims = p.size() / bins, raw = p.size();
+  block_softmax(p, bins);
+  const std::size_t count = sample_count();
+  std::vector<std::vector<double>> v(count, std::vector<double>(dims));
+  std::vector<std::vector<std::uint32_t>> picks(dims);
+  for (std::size_t d = 0; d < dims; ++d) {
+    const auto b = resample_indices(p.data() + d * bins, bins, count); // stratified per element
+    picks[d].resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      v[i][d] = (static_cast<double>(b[i]) + uniform01()) / static_cast<double>(bins);
+      picks[d][i] = static_cast<std::uint32_t>(d * bins + b[i]);
+    }
+  }
+  scores_ptr scores;
+  if (want_scores()) {
+    auto rec = std::make_shared<fa_record>();
+    rec->owner = state_;
+    rec->inputs.assign(in, in + n);
+    // Table row (d, b): e_(d,b) - p_d on element d's block, 0 elsewhere; one part per element.
+    auto table = std::make_shared<std::vector<double>>(raw * raw, 0.0);
+    for (std::size_t d = 0; d < dims; ++d)
+      for (std::size_t b = 0; b < bins; ++b)
+        for (std::size_t j = 0; j < bins; ++j)
+          (*table)[(d * bins + b) * raw + d * bins + j] = (b == j ? 1.0 : 0.0) - p[d * bins + j];
+    auto s = std::make_shared<sample_scores>();
+    s->n = count;
+    for (std::size_t d = 0; d < dims; ++d) {
+      score_part part;
+      part.rec = rec;
+      part.k = raw;
+      part.table = table;
+      part.pick = std::move(picks[d]);
+      s->parts.push_back(std::move(part));
+    }
+    scores = s;
+  }
+  return prob<std::vector<double>>::from_checked_samples(std::move(v), {}, {}, std::move(scores));
+}
+
+namespace {
+template <class P>
+prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state,
+                                              const P& in);
+} // namespace
+
+prob<std::vector<double>> fa_core::eval_histograms(const prob<std::vector<double>>& in) {
+  return histograms_per_draw(*this, state_, in);
+}
+prob<std::vector<double>> fa_core::eval_histograms(const prob<double>& in) {
+  return histograms_per_draw(*this, state_, in);
+}
+
+namespace {
+template <class P>
+prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state,
+                                              const P& in) {
+  const input_draws<P> d(in);
+  const std::size_t m = d.idx.size();
+  const bool scored = want_scores();
+  const std::size_t bins = fa_histogram_bins;
+  std::shared_ptr<fa_record> rec;
+  std::vector<double> coeff;
+  if (scored) {
+    rec = std::make_shared<fa_record>();
+    rec->owner = state;
+    rec->rows = m;
+  }
+  std::vector<std::vector<double>> v(m);
+  std::size_t raw = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double* x = row_data(in, d.idx[i]);
+    const std::size_t n = row_size(in, d.idx[i]);
+    std::vector<double> p = core.eval_plain(x, n);
+    raw = p.size();
+    block_softmax(p, bins);
+    const std::size_t dims = raw / bins;
+    v[i].resize(dims);
+    std::vector<double> c(raw);
+    for (std::size_t e = 0; e < dims; ++e) {
+      std::vector<double> block(p.begin() + std::ptrdiff_t(e * bins), p.begin() + std::ptrdiff_t((e + 1) * bins));
+      const std::size_t b = draw_from(block);
+      v[i][e] = (static_cast<double>(b) + uniform01()) / static_cast<double>(bins);
+      for (std::size_t j = 0; j < bins; ++j) c[e * bins + j] = (b == j ? 1.0 : 0.0) - block[j];
+    }
+    if (scored) {
+      rec->inputs.insert(rec->inputs.end(), x, x + n);
+      coeff.insert(coeff.end(), c.begin(), c.end());
+    }
+  }
+  scores_ptr own;
+  if (scored) {
+    score_part part;
+    part.rec = rec;
+    part.k = raw;
+    part.table = std::make_shared<const std::vector<double>>(std::move(coeff));
+    auto rows = std::make_shared<std::vector<std::uint32_t>>(m);
+    part.pick.resize(m);
+    for (std::size_t i = 0; i < m; ++i) (*rows)[i] = part.pick[i] = static_cast<std::uint32_t>(i);
+    part.table_row = std::move(rows);
+    auto s = std::make_shared<sample_scores>();
+    s->n = m;
+    s->parts.push_back(std::move(part));
+    own = s;
+  }
+  auto scores = add_scores(gather_scores(in.scores(), d.idx), own);
+  return prob<std::vector<double>>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
+}
 } // namespace
 
 prob<int> fa_core::eval_categorical(const prob<std::vector<double>>& in) {

@@ -334,3 +334,56 @@ TEST_CASE("sampled gradient through a branch matches the exact gradient", "[lear
   INFO(within << " of " << fd.size() << " parameters within tolerance");
   CHECK(double(within) >= 0.95 * double(fd.size()));
 }
+
+TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient through a branch",
+          "[learning][statistics]") {
+  ces_test::sampling s(20000, 41);
+  training_mode on;
+  fa<std::vector<double>, prob<std::vector<double>>> net(fa_name{"pair"}, twoLayerNeuronet, 2, 2, 3);
+  const std::vector<double> in{-0.2, 0.6};
+  auto branch = [&] {
+    prob<std::vector<double>> v = net.eval(in);
+    prob<int> cmd;
+    problock(inputs(v), outputs(cmd), [&](std::vector<double>& v, int& cmd) {
+      cmd = v.at(0) > 0.5 && v.at(1) < 0.5 ? 1 : 0;
+    });
+    return cmd;
+  };
+  // The two elements are drawn independently, so the joint event is not stratified. Tolerance:
+  // 5 standard errors of the mean over repetitions (the estimator's measured spread,
+  // learning-notes.md) plus 0.5% of the largest gradient entry for the O(1/N) bias of the
+  // self-normalised estimate; at least 95% of the parameters must meet it.
+  const int reps = 8;
+  std::vector<std::vector<double>> runs;
+  for (int r = 0; r < reps; ++r) runs.push_back(machinery_gradient(net, branch(), 1));
+  auto exact_loss = [&] {
+    std::vector<double> a(net.model().output_size());
+    REQUIRE(a.size() == 2 * fa_histogram_bins);
+    net.model().forward(in.data(), a.data());
+    double p = 1.0;
+    for (std::size_t d = 0; d < 2; ++d) {
+      const double* block = a.data() + d * fa_histogram_bins;
+      const double m = *std::max_element(block, block + fa_histogram_bins);
+      double all = 0.0, part = 0.0;
+      for (std::size_t b = 0; b < fa_histogram_bins; ++b) {
+        const double e = std::exp(block[b] - m);
+        all += e;
+        if ((d == 0) == (b >= fa_histogram_bins / 2)) part += e;
+      }
+      p *= part / all;
+    }
+    return -std::log(p);
+  };
+  const auto fd = finite_differences(net, exact_loss);
+  double largest = 0.0;
+  for (double g : fd) largest = std::max(largest, std::abs(g));
+  std::size_t within = 0;
+  for (std::size_t j = 0; j < fd.size(); ++j) {
+    double mean = 0.0, var = 0.0;
+    for (const auto& r : runs) mean += r[j] / reps;
+    for (const auto& r : runs) var += (r[j] - mean) * (r[j] - mean) / (reps - 1);
+    within += std::abs(mean - fd[j]) <= 5.0 * std::sqrt(var / reps) + 0.005 * largest;
+  }
+  INFO(within << " of " << fd.size() << " parameters within tolerance");
+  CHECK(double(within) >= 0.95 * double(fd.size()));
+}

@@ -10,7 +10,8 @@
 //     raw outputs; each atom carries its score (learn.hpp);
 //   * prob<double> — a distribution over [0, 1] that can be multimodal: a histogram of
 //     fa_histogram_bins bins (softmax of the raw outputs), sampled — N draws stratified over the
-//     bins, uniform within a bin; each draw's score is that of its bin.
+//     bins, uniform within a bin; each draw's score is that of its bin;
+//   * prob<std::vector<double>> — out_dim such histograms, one per element, drawn independently.
 // A prob<> input is evaluated per draw: each input sample gives one output draw, which keeps the
 // input sample's weight and score and adds its own.
 // A Table 1 declaration infers the input size at the first eval; later evals of another size,
@@ -42,7 +43,7 @@ namespace detail {
 // The type-independent part of fa<>; compiled (fa.cpp).
 class fa_core {
 public:
-  enum class output { plain, categorical, histogram };
+  enum class output { plain, categorical, histogram, histograms };
   fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args);
   fa_core(const fa_core&) = delete;
   fa_core& operator=(const fa_core&) = delete;
@@ -54,6 +55,9 @@ public:
   std::vector<double> eval_plain(const double* in, std::size_t n);
   prob<int> eval_categorical(const double* in, std::size_t n);
   prob<double> eval_histogram(const double* in, std::size_t n);
+  prob<std::vector<double>> eval_histograms(const double* in, std::size_t n);
+  prob<std::vector<double>> eval_histograms(const prob<std::vector<double>>& in);
+  prob<std::vector<double>> eval_histograms(const prob<double>& in);
   // Per draw of a prob<> input.
   prob<int> eval_categorical(const prob<std::vector<double>>& in);
   prob<double> eval_histogram(const prob<std::vector<double>>& in);
@@ -92,6 +96,10 @@ template <>
 struct fa_output_kind<prob<double>> {
   static constexpr auto value = fa_core::output::histogram;
 };
+template <>
+struct fa_output_kind<prob<std::vector<double>>> {
+  static constexpr auto value = fa_core::output::histograms;
+};
 
 template <class X>
 inline constexpr bool is_fa_input_v =
@@ -112,8 +120,10 @@ class fa {
                 "fa<In, Out>: In must be double, std::vector<double>, a fixed array of doubles, "
                 "or prob<double> / prob<std::vector<double>>");
   static_assert(std::is_same_v<Out, double> || std::is_same_v<Out, std::vector<double>> ||
-                    std::is_same_v<Out, prob<double>> || std::is_same_v<Out, prob<int>>,
-                "fa<In, Out>: Out must be double, std::vector<double>, prob<double> or prob<int>");
+                    std::is_same_v<Out, prob<double>> || std::is_same_v<Out, prob<int>> ||
+                    std::is_same_v<Out, prob<std::vector<double>>>,
+                "fa<In, Out>: Out must be double, std::vector<double>, prob<double>, "
+                "prob<std::vector<double>> or prob<int>");
   static constexpr bool prob_input = is_prob_v<In>;
 
 public:
@@ -163,6 +173,8 @@ private:
       return core_.eval_plain(in, n);
     else if constexpr (std::is_same_v<Out, prob<int>>)
       return core_.eval_categorical(in, n);
+    else if constexpr (std::is_same_v<Out, prob<std::vector<double>>>)
+      return core_.eval_histograms(in, n);
     else
       return core_.eval_histogram(in, n);
   }
@@ -176,6 +188,8 @@ private:
     }
     if constexpr (std::is_same_v<Out, prob<int>>)
       return core_.eval_categorical(in);
+    else if constexpr (std::is_same_v<Out, prob<std::vector<double>>>)
+      return core_.eval_histograms(in);
     else
       return core_.eval_histogram(in);
   }
