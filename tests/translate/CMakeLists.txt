@@ -51,3 +51,7 @@ if(TARGET ces_runtime)
                    --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
   set_tests_properties("package: CES program with the installed cesc" PROPERTIES FIXTURES_REQUIRED ces_installed)
 endif()
+
+add_test(NAME "translate: driver errors, -o -, arguments after --"
+         COMMAND ${CMAKE_COMMAND} -DCESC=$<TARGET_FILE:cesc> -DSRC_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                 -DOUT_DIR=${_scratch}/driver -P ${CMAKE_CURRENT_SOURCE_DIR}/driver_checks.cmake)
