@@ -6,6 +6,9 @@
 #include <ces/train.hpp>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <filesystem>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +22,18 @@ namespace {
 std::vector<std::weak_ptr<fa_state>>& registry() {
   static std::vector<std::weak_ptr<fa_state>> r;
   return r;
+}
+
+// The --weights session: the file's path, its entries when it existed, and the approximators
+// kept alive for saving (a program's approximators die with its main before the save).
+struct weights_session {
+  std::string path;
+  std::unique_ptr<weight_store> store;
+  std::vector<std::shared_ptr<fa_state>> kept;
+};
+std::unique_ptr<weights_session>& session() {
+  static std::unique_ptr<weights_session> s;
+  return s;
 }
 
 std::size_t structure_count(approximator_kind kind) {
@@ -105,6 +120,21 @@ fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vect
     throw error(fmt::format("fa '{}': a prob<int> output needs at least 2 classes", state_->name));
   if (out_dim_ == 0) out_dim_ = out_ == output::categorical ? 2 : 1;
   registry().push_back(state_);
+  if (auto& ws = session()) {
+    ws->kept.push_back(state_);
+    if (ws->store) {
+      std::string kind;
+      std::vector<std::size_t> shape;
+      if (!ws->store->find(state_->name, kind, shape) || shape.empty())
+        throw error(fmt::format("weight file '{}', approximator '{}': the file has no approximator "
+                                "of this name (the program declares it); nothing was loaded",
+                                ws->path, state_->name));
+      if (!in_dim_) in_dim_ = shape.front(); // a Table 1 declaration takes its input size from it
+      ensure(in_dim_);
+      ws->store->load_into(state_->name, *state_->model); // checks kind and shape
+      return;
+    }
+  }
   if (in_dim_) ensure(in_dim_);
 }
 
@@ -450,3 +480,34 @@ void train_continuous(const prob<double>& x, double target, const char* label) {
 }
 
 } // namespace ces::detail
+
+namespace ces {
+
+void use_weights_file(const std::string& path) {
+  auto ws = std::make_unique<detail::weights_session>();
+  ws->path = path;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    ws->store = std::make_unique<weight_store>(path);
+  } else if (!training()) {
+    throw error(fmt::format("weight file '{}' does not exist (without --train the weights must "
+                            "come from a file)",
+                            path));
+  }
+  detail::session() = std::move(ws);
+}
+
+void finish_weights() {
+  auto ws = std::move(detail::session());
+  if (!ws) return;
+  if (ws->store) {
+    const auto left = ws->store->unclaimed();
+    if (!left.empty())
+      throw error(fmt::format("weight file '{}' has approximators the program did not create: {}; "
+                              "nothing was saved",
+                              ws->path, fmt::join(left, ", ")));
+  }
+  if (training()) save_weights(ws->path, detail::live_approximators());
+}
+
+} // namespace ces

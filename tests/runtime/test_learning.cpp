@@ -3,6 +3,9 @@
 // the target goes through program code.
 #include "support.hpp"
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 using namespace ces;
@@ -386,4 +389,48 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
   }
   INFO(within << " of " << fd.size() << " parameters within tolerance");
   CHECK(double(within) >= 0.95 * double(fd.size()));
+}
+
+TEST_CASE("--weights: a training run saves, the next run loads by name, mismatches are refused",
+          "[learning][weights]") {
+  using Catch::Matchers::Contains;
+  const std::string path = "ces_test_weights.json";
+  std::remove(path.c_str());
+  std::vector<double> trained;
+  {
+    training_mode on;
+    use_weights_file(path); // no file yet: a training run starts one
+    fa<std::vector<double>, prob<int>> netLeft(fa_name{"netLeft"}, twoLayerNeuronet, 5);
+    const prob<int> g = netLeft.eval(std::vector<double>(6, 0.5));
+    g.train(1);
+    trained.assign(netLeft.model().parameters().begin(), netLeft.model().parameters().end());
+    finish_weights(); // saves
+  }
+  auto file_bytes = [&] {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string saved = file_bytes();
+  REQUIRE_FALSE(saved.empty());
+  {
+    // The next run: Table 1's form learns its shape from the entry, before any input.
+    use_weights_file(path);
+    fa<std::vector<double>, prob<int>> netLeft(fa_name{"netLeft"}, twoLayerNeuronet, 5);
+    const std::vector<double> loaded(netLeft.model().parameters().begin(), netLeft.model().parameters().end());
+    CHECK(loaded == trained);
+    CHECK_THROWS_WITH(netLeft.eval(std::vector<double>(7, 0.0)), Contains("netLeft") && Contains("7"));
+    finish_weights(); // not training: nothing saved
+  }
+  CHECK(file_bytes() == saved);
+  {
+    use_weights_file(path);
+    CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(fa_name{"netRight"}, twoLayerNeuronet, 5)),
+                      Contains(path) && Contains("netRight") && Contains("no approximator"));
+    CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(fa_name{"netLeft"}, twoLayerNeuronet, 4)),
+                      Contains("netLeft") && Contains("shape"));
+    CHECK_THROWS_WITH(finish_weights(), Contains("netLeft") && Contains("did not create"));
+  }
+  CHECK(file_bytes() == saved);
+  CHECK_THROWS_WITH(use_weights_file("does_not_exist.json"), Contains("does not exist"));
+  std::remove(path.c_str());
 }

@@ -87,4 +87,29 @@ void save_weights(const std::string& path, const std::vector<named_approximator>
 // (all parameters are checked before any is written) and the file is left untouched.
 void load_weights(const std::string& path, const std::vector<named_approximator>& fas);
 
+// A weight file read and checked once (format, integrity), whose entries approximators claim by
+// name as they are created: a Table 1 declaration knows its shape only from its first input, or
+// from its entry. Used for --weights (fa.hpp).
+class weight_store {
+public:
+  // Reads and checks `path`; throws ces::error naming the file and the problem.
+  explicit weight_store(const std::string& path);
+  ~weight_store();
+  weight_store(const weight_store&) = delete;
+  weight_store& operator=(const weight_store&) = delete;
+
+  const std::string& path() const;
+  // The entry's kind and shape, or false when the file has no entry of that name.
+  bool find(const std::string& name, std::string& kind, std::vector<std::size_t>& shape) const;
+  // Copies the entry's parameters into `fa` after checking its kind and shape (ces::error naming
+  // the file, the approximator and the mismatch; `fa` unchanged then) and marks it claimed.
+  void load_into(const std::string& name, approximator& fa);
+  // Entries no approximator has claimed.
+  std::vector<std::string> unclaimed() const;
+
+private:
+  struct impl;
+  std::unique_ptr<impl> impl_;
+};
+
 } // namespace ces

@@ -75,7 +75,7 @@ private:
   std::size_t in_dim_ = 0, out_dim_ = 0; // 0: infer
 };
 
-// Every approximator alive in the program, in declaration order (weight files).
+// Every approximator alive in the program (or kept for the weight file), in declaration order.
 std::vector<named_approximator> live_approximators();
 
 template <class X>
@@ -113,6 +113,18 @@ template <std::size_t N>
 struct is_double_array<double[N]> : std::true_type {};
 
 } // namespace detail
+
+// --weights FILE (spec §5), called by the program wrapper around the program:
+//   use_weights_file(path) before it runs: reads and checks the file when it exists (ces::error
+//     naming the file and the problem otherwise); a missing file is an error outside training
+//     mode, and in training mode the start of a new one. From then on every approximator takes
+//     its parameters from its entry (by name) when it is created — its shape too, so a Table 1
+//     declaration needs no first input — and one the file lacks is an error, never a silent
+//     fresh start. Approximators are kept alive until finish_weights().
+//   finish_weights() after it: an entry no approximator claimed is an error (nothing saved, the
+//     file untouched); in training mode every approximator is saved, atomically.
+void use_weights_file(const std::string& path);
+void finish_weights();
 
 template <class In, class Out>
 class fa {

@@ -569,4 +569,59 @@ void load_weights(const std::string& path, const std::vector<named_approximator>
   }
 }
 
+// ---- weight_store: entries claimed one by one (approximator.hpp) ----
+
+struct weight_store::impl {
+  std::string path;
+  std::vector<entry> entries;
+  std::set<std::string> claimed;
+};
+
+weight_store::weight_store(const std::string& path) : impl_(std::make_unique<impl>()) {
+  impl_->path = path;
+  impl_->entries = parse_file(path, read_file(path));
+}
+
+weight_store::~weight_store() = default;
+
+const std::string& weight_store::path() const { return impl_->path; }
+
+bool weight_store::find(const std::string& name, std::string& kind,
+                        std::vector<std::size_t>& shape) const {
+  for (const entry& e : impl_->entries)
+    if (e.name == name) {
+      kind = e.kind;
+      shape = e.shape;
+      return true;
+    }
+  return false;
+}
+
+void weight_store::load_into(const std::string& name, approximator& fa) {
+  const std::string& path = impl_->path;
+  for (const entry& e : impl_->entries) {
+    if (e.name != name) continue;
+    if (e.kind != fa.kind())
+      refuse(path, name, "a " + e.kind + " in the file but a " + fa.kind() + " in the program");
+    if (e.shape != fa.shape())
+      refuse(path, name, "shape " + shape_text(e.shape) + " in the file but " +
+                             shape_text(fa.shape()) + " in the program");
+    std::span<double> p = fa.parameters();
+    if (e.parameters.size() != p.size())
+      refuse(path, name, std::to_string(e.parameters.size()) + " parameters in the file but " +
+                             std::to_string(p.size()) + " in the program");
+    std::copy(e.parameters.begin(), e.parameters.end(), p.begin());
+    impl_->claimed.insert(name);
+    return;
+  }
+  refuse(path, name, "the file has no approximator of this name (the program declares it)");
+}
+
+std::vector<std::string> weight_store::unclaimed() const {
+  std::vector<std::string> out;
+  for (const entry& e : impl_->entries)
+    if (!impl_->claimed.count(e.name)) out.push_back(e.name);
+  return out;
+}
+
 } // namespace ces
