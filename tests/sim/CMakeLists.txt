@@ -19,7 +19,8 @@ target_link_libraries(ces_sim_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann
 target_compile_options(ces_sim_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(ces_sim_tests PRIVATE
   CES_SIM_TEST_WORLD="${PROJECT_SOURCE_DIR}/runtime/share/ces/worlds/corridor.json")
-catch_discover_tests(ces_sim_tests TEST_PREFIX "sim: ")
+# -w NoTests: a ctest entry whose name matches no test case fails instead of passing empty.
+catch_discover_tests(ces_sim_tests TEST_PREFIX "sim: " EXTRA_ARGS -w NoTests)
 
 # The real-time factor (a measurement, not a test assertion: see docs/simulator.md).
 add_executable(ces_sim_speed sim_speed.cpp programs.cpp)

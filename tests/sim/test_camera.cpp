@@ -95,7 +95,7 @@ TEST_CASE("camera: a raised arm brightens the top corner on its side") {
   CHECK(std::fabs(diff_none / n) < 0.005);
 }
 
-TEST_CASE("camera: at home the dispatcher shows all four classes; elsewhere nothing") {
+TEST_CASE("camera: at home the dispatcher shows all four classes and elsewhere nothing") {
   ces::sim_options o = quiet_options();
   o.dispatcher = true;
   ces::simulator sim(ces::default_world(), o);

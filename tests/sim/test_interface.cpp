@@ -78,7 +78,7 @@ TEST_CASE("interface: GETTARGET binds by the variable's name") {
   ces::set_robot(nullptr);
 }
 
-TEST_CASE("interface: GETODOM takes any struct with rotation and transl; GETSONAR any buffer") {
+TEST_CASE("interface: GETODOM takes any struct with rotation and transl and GETSONAR any buffer") {
   ces::simulator& sim = install();
   struct {
     double rotation, transl;
@@ -114,7 +114,7 @@ TEST_CASE("interface: SETVEL clamps to the robot's limits and refuses NaN") {
   ces::set_robot(nullptr);
 }
 
-TEST_CASE("interface: HORN brings a person who presses the button; GETBUTTON polls at a tick") {
+TEST_CASE("interface: HORN brings a person who presses the button and GETBUTTON polls at a tick") {
   ces::simulator& sim = install();
   const auto& D = sim.get_world().dispatcher;
   std::vector<double> delays;
@@ -243,7 +243,7 @@ TEST_CASE("interface: gesture errors are counted per image with a person") {
   ces::set_robot(nullptr);
 }
 
-TEST_CASE("interface: --report has spec §6's keys; --trace has one JSON line per scan") {
+TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line per scan") {
   const std::string report = temp_path("keys_report.json"), trace = temp_path("keys_trace.jsonl");
   ces::sim_options o = quiet_options(30);
   o.report_path = report;
@@ -300,7 +300,7 @@ TEST_CASE("interface: --report has spec §6's keys; --trace has one JSON line pe
   CHECK(n == 61); // scans at t = 0, 0.5, ..., 30
 }
 
-TEST_CASE("interface: the same seed gives the same run; the program's random stream is untouched") {
+TEST_CASE("interface: the same seed gives the same run and the program's random stream is untouched") {
   auto run = [](std::uint64_t seed) {
     ces::sim_options o = quiet_options(120);
     o.seed = seed;

@@ -77,7 +77,7 @@ TEST_CASE("odometry: rotation in place, rotation scale and noise") {
   CHECK(std::fabs(bias.rot_scale - 1) >= 0.5 * O.rot_bias);
 }
 
-TEST_CASE("odometry: a still robot reads no motion; GETODOM sums the readings since the last call") {
+TEST_CASE("odometry: a still robot reads no motion and GETODOM sums the readings since the last call") {
   ces::simulator sim(world_with_walls(big_room), quiet_options());
   sim.set_pose({0, 0, 0});
   for (int i = 0; i < 5; ++i) {

@@ -525,13 +525,15 @@ struct simulator::impl {
       const double need = rr + p.radius + P.clearance;
       double vx = 0, vy = p.speed;
       if (ahead > -need && ahead < P.look_ahead + need && std::fabs(dx) < need) {
+        // Pass on one's own side of the robot; cross over to the other only while still far
+        // ahead (never step in front of it); without room, get as far aside as the band lets.
         const double left = pose.x - need, right = pose.x + need;
-        const bool left_ok = left >= P.x_min, right_ok = right <= P.x_max;
-        double target = p.x;
-        if (left_ok && (p.x <= pose.x || !right_ok))
-          target = left;
-        else if (right_ok)
-          target = right;
+        const bool left_ok = left >= P.x_min - 1e-9, right_ok = right <= P.x_max + 1e-9;
+        const bool own_left = p.x <= pose.x;
+        const bool own_ok = own_left ? left_ok : right_ok, other_ok = own_left ? right_ok : left_ok;
+        const bool cross = !own_ok && other_ok && ahead > need + 1.5;
+        const bool go_left = own_left != cross;
+        const double target = std::clamp(go_left ? left : right, P.x_min, P.x_max);
         vx = std::clamp((target - p.x) / dt, -P.side_speed, P.side_speed);
         if (ahead < need + 0.4) vy = 0; // too close to pass yet: step aside first
       }
