@@ -13,6 +13,7 @@ add_executable(ces_sim_tests
   test_noise.cpp
   test_odometry.cpp
   test_programs.cpp
+  test_with_prob.cpp
   test_world.cpp
 )
 target_link_libraries(ces_sim_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann_json::nlohmann_json)
