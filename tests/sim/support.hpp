@@ -17,10 +17,20 @@
 
 namespace sim_test {
 
+// This process's temporary folder, removed when the process ends.
+inline struct temp_folder {
+  std::filesystem::path dir;
+  ~temp_folder() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
+} temp_files;
+
 inline std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ces_sim_tests_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  if (temp_files.dir.empty())
+    temp_files.dir = std::filesystem::temp_directory_path() / ("ces_sim_tests_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(temp_files.dir);
+  return (temp_files.dir / name).string();
 }
 
 inline std::string read_text(const std::string& path) {
