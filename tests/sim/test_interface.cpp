@@ -214,6 +214,16 @@ TEST_CASE("interface: distributions reduce to the channel's natural point estima
   ces::record_train(alpha, {}, alphaTarget);
   CHECK(sim.stats().n_alpha == 1);
   CHECK(std::sqrt(sim.stats().sq_alpha) == Approx(0.02).margin(1e-9));
+  // The learning runtime's form: a bound label picks the channel, anything else matches by value.
+  double xTarget;
+  GETTARGET(&xTarget);
+  const double xs[] = {xTarget + 50}, one[] = {1.0};
+  ces::record_train(xs, one, xTarget, "mail.ces:128");
+  CHECK(sim.stats().n_x == 1);
+  ces::record_train(xs, one, xTarget, "xTarget");
+  CHECK(sim.stats().n_x == 2);
+  ces::record_train(xs, one, -1.0, "nowhere"); // neither bound nor handed out
+  CHECK(sim.stats().unattributed_train == 1);
   ces::set_robot(nullptr);
 }
 

@@ -191,6 +191,11 @@ void record_train(double estimate, double target);
 void record_train(double estimate, double target, std::string_view target_name);
 void record_estimate(std::string_view name, std::span<const double> values, std::span<const double> weights);
 void record_train(std::span<const double> values, std::span<const double> weights, double target);
+// What .train() can call in every case (the learning runtime's hook): `label` is the target's
+// variable name when known; a label that is empty or not bound (e.g. a call site) falls back to
+// matching `target` against the GETTARGETs, so this form never throws for the label.
+void record_train(std::span<const double> values, std::span<const double> weights, double target,
+                  std::string_view label);
 // The point estimate the distribution forms use.
 double point_estimate(target_channel c, std::span<const double> values, std::span<const double> weights);
 // Adds values to the current trace cycle under `name` (e.g. samples of a distribution).

@@ -250,6 +250,22 @@ void record_train(std::span<const double> values, std::span<const double> weight
   current_robot().note_unattributed_train();
 }
 
+void record_train(std::span<const double> values, std::span<const double> weights, double target,
+                  std::string_view label) {
+  if (!has_robot()) return;
+  const auto& b = bindings();
+  auto bound = label.empty() ? b.end() : b.find(label);
+  if (bound == b.end()) return record_train(values, weights, target);
+  const target_channel c = bound->second;
+  auto& h = handouts();
+  for (auto it = h.rbegin(); it != h.rend(); ++it)
+    if (!it->matched && it->channel == c && it->value == target) {
+      it->matched = true;
+      break;
+    }
+  current_robot().note_estimate(c, point_estimate(c, values, weights), target);
+}
+
 void trace_values(std::string_view name, std::span<const double> values) {
   if (has_robot()) current_robot().note_trace_values(name, values);
 }
