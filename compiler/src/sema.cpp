@@ -119,6 +119,7 @@ struct State {
   std::vector<std::pair<std::size_t, std::size_t>> conditionRanges;  // generated offsets
   std::vector<Lift> lifts;
   std::vector<std::pair<std::size_t, std::size_t>> liftRanges;  // generated offsets
+  std::vector<Insertion> insertions;
   // per header name: what Clang resolved it to
   struct NameRef {
     int block;
@@ -131,6 +132,18 @@ struct State {
   std::map<std::size_t, NameRef> names;  // generated offset -> name
   std::set<int> badBlocks;
 };
+
+// A class template specialization ces::NAME<...> (or the class ces::NAME).
+bool isCesClass(QualType t, llvm::StringRef name) {
+  if (t.isNull()) return false;
+  t = t.getNonReferenceType().getCanonicalType();
+  const CXXRecordDecl* rd = t->getAsCXXRecordDecl();
+  if (!rd || rd->getName() != name) return false;
+  const DeclContext* dc = rd->getDeclContext();
+  while (dc && dc->isInlineNamespace()) dc = dc->getParent();
+  const auto* ns = dyn_cast_or_null<NamespaceDecl>(dc);
+  return ns && ns->getName() == "ces" && ns->getParent()->getRedeclContext()->isTranslationUnit();
+}
 
 bool isProbType(QualType t) {
   if (t.isNull()) return false;
@@ -382,6 +395,20 @@ public:
       it->second.decl = e->getMemberDecl();
       it->second.type = e->getType();
     }
+    return true;
+  }
+
+  // fa<In, Out> name(kind, ...): the runtime gets the variable's name (weight files, messages).
+  bool VisitVarDecl(VarDecl* v) {
+    if (!isCesClass(v->getType(), "fa") || !v->getInit() || v->getName().empty()) return true;
+    const auto* ce = dyn_cast<CXXConstructExpr>(v->getInit()->IgnoreImplicit());
+    if (!ce || ce->getParenOrBraceRange().isInvalid()) return true;
+    if (ce->getNumArgs() > 0 && isCesClass(ce->getArg(0)->getType(), "fa_name")) return true;
+    const std::size_t g = gen(ce->getParenOrBraceRange().getBegin());
+    if (g == npos || !s_.in->generated->isCopied(g)) return true;
+    s_.insertions.push_back(Insertion{s_.in->generated->toOrigin(g) + 1,
+                                      "::ces::fa_name{\"" + v->getNameAsString() + "\"}" +
+                                          (ce->getNumArgs() ? ", " : "")});
     return true;
   }
 
@@ -998,6 +1025,7 @@ SemaOutput analyze(const SemaInput& in) {
   if (!ran && collector.diags.empty())
     out.diagnostics.push_back(Diagnostic{Severity::Error, "the C++ front end failed", src.name()});
   out.lifts = std::move(state.lifts);
+  out.insertions = std::move(state.insertions);
   return out;
 }
 

@@ -30,6 +30,12 @@ struct Lift {
   std::vector<std::string> outputs;  // prob<> variables it assigns
 };
 
+// Text to insert at a .ces offset (the name of a function approximator).
+struct Insertion {
+  std::size_t origin = 0;
+  std::string text;
+};
+
 struct SemaInput {
   const SourceText* source = nullptr;
   const Emitted* generated = nullptr;
@@ -41,6 +47,7 @@ struct SemaInput {
 struct SemaOutput {
   std::vector<Diagnostic> diagnostics;
   std::vector<Lift> lifts;
+  std::vector<Insertion> insertions;
   bool recheck = false;  // errors inside lifted statements were set aside: parse the lifted text
 };
 

@@ -114,7 +114,14 @@ Result translate(const std::string& displayName, const std::string& fullPath,
   SemaOutput so = analyze(si);
   res.diagnostics.insert(res.diagnostics.end(), so.diagnostics.begin(), so.diagnostics.end());
   if (hasErrors(res.diagnostics)) return res;
-  if (so.lifts.empty()) {
+  for (const Insertion& ins : so.insertions) {
+    Edit e;
+    e.begin = e.end = ins.origin;
+    e.order = 20;
+    e.pieces.push_back(Piece{ins.text, false, ins.origin});
+    le.edits.push_back(std::move(e));
+  }
+  if (so.lifts.empty() && so.insertions.empty()) {
     res.ok = true;
     res.output = std::move(first.text);
     return res;
