@@ -1000,6 +1000,9 @@ SemaOutput analyze(const SemaInput& in) {
         else if (r.id == diag::err_undeclared_label_use)
           msg = "'goto' cannot leave a problock (" + r.message + ")";
       }
+      if (origin == npos && r.message.find("ces/ces.hpp") != std::string::npos)
+        msg += " (included by cesc's prelude; give the runtime's include directory with "
+               "--runtime-include or CESC_RUNTIME_INCLUDE)";
       d = makeDiagnostic(src, origin, r.severity, msg);
     } else {
       d.severity = r.severity;
@@ -1016,6 +1019,9 @@ SemaOutput analyze(const SemaInput& in) {
     if (origin != npos) lastKey = origin;
     groups.push_back(Group{lastKey, {std::move(d)}});
   }
+  const bool fatal = std::any_of(collector.diags.begin(), collector.diags.end(),
+                                 [](const RawDiag& r) { return r.severity == Severity::Fatal; });
+  if (fatal) state.mine.clear();  // the AST is incomplete after a fatal error
   for (const State::Mine& m : state.mine)
     groups.push_back(Group{m.origin == npos ? 0 : m.origin, {makeDiagnostic(src, m.origin, m.severity, m.message)}});
   std::stable_sort(groups.begin(), groups.end(),
