@@ -319,9 +319,9 @@ public:
       const BlockSite& site = s.in->blocks[b];
       lambdas_[site.lambda] = static_cast<int>(b);
       for (std::size_t k = 0; k < site.inputNames.size(); ++k)
-        s.names[site.inputNames[k]] = State::NameRef{static_cast<int>(b), false, k};
+        s.names[site.inputNames[k]] = State::NameRef{static_cast<int>(b), false, k, false, nullptr, {}};
       for (std::size_t k = 0; k < site.outputNames.size(); ++k)
-        s.names[site.outputNames[k]] = State::NameRef{static_cast<int>(b), true, k};
+        s.names[site.outputNames[k]] = State::NameRef{static_cast<int>(b), true, k, false, nullptr, {}};
     }
   }
 
@@ -661,7 +661,7 @@ void Scan::written(const ValueDecl* d, const Expr* at) {
 }
 
 bool Scan::allowedCall(const FunctionDecl* fd, std::string& why) {
-  if (fd->isOverloadedOperator() || isa<CXXMethodDecl>(fd) && !cast<CXXMethodDecl>(fd)->isStatic())
+  if (fd->isOverloadedOperator() || (isa<CXXMethodDecl>(fd) && !cast<CXXMethodDecl>(fd)->isStatic()))
     return true;  // their effects are on their (reference) operands, checked at the call
   if (fd->isConstexpr() || fd->hasAttr<PureAttr>() || fd->hasAttr<ConstAttr>()) return true;
   const llvm::StringRef name = fd->getName().empty() ? llvm::StringRef() : fd->getName();
@@ -1029,7 +1029,7 @@ SemaOutput analyze(const SemaInput& in) {
   for (Group& g : groups)
     for (Diagnostic& d : g.ds) out.diagnostics.push_back(std::move(d));
   if (!ran && collector.diags.empty())
-    out.diagnostics.push_back(Diagnostic{Severity::Error, "the C++ front end failed", src.name()});
+    out.diagnostics.push_back(Diagnostic{Severity::Error, "the C++ front end failed", src.name(), 0, 0, {}});
   out.lifts = std::move(state.lifts);
   out.insertions = std::move(state.insertions);
   return out;
