@@ -19,7 +19,9 @@ target_include_directories(ces_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Eigen is header-only and private: it must not appear in the installed link interface.
-target_link_libraries(ces_runtime PUBLIC fmt::fmt PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
+find_package(CLI11 2 REQUIRED CONFIG)
+target_link_libraries(ces_runtime PUBLIC fmt::fmt
+                      PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:CLI11::CLI11>)
 target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
 
 install(TARGETS ces_runtime EXPORT CESTargets

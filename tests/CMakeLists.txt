@@ -14,7 +14,8 @@ add_executable(ces_runtime_tests
 )
 target_link_libraries(ces_runtime_tests PRIVATE ces::runtime Catch2::Catch2)
 target_compile_options(ces_runtime_tests PRIVATE -Wall -Wextra)
-catch_discover_tests(ces_runtime_tests TEST_PREFIX "runtime: ")
+# -w NoTests: a test name that matches nothing is a failure, not a silent pass.
+catch_discover_tests(ces_runtime_tests TEST_PREFIX "runtime: " EXTRA_ARGS -w NoTests)
 
 # CES_SAMPLES and CES_SEED are read at start-up; malformed values are refused with a message.
 add_executable(ces_env_probe runtime/env_probe.cpp)
@@ -48,6 +49,11 @@ foreach(part sim learn)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+# Robot programs from spec §6, compiled by cesc and run in the simulator.
+if(TARGET cesc)
+  add_subdirectory(programs)
+endif()
 
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")

@@ -456,6 +456,7 @@ std::vector<named_approximator> live_approximators() {
 
 void train_continuous(const prob<double>& x, double target, const char* label) {
   if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  report_train(x.values(), x.weights(), target, label);
   if (!training()) {
     record_error(label ? label : "unnamed", x.expectation() - target);
     return;

@@ -1,6 +1,7 @@
 // Score propagation and gradient application (design in learn.hpp).
 #include <ces/error.hpp>
 #include <ces/learn.hpp>
+#include <ces/robot.hpp>
 #include <ces/tracked.hpp>
 
 #include <fmt/format.h>
@@ -215,6 +216,11 @@ void apply_pending_gradients() {
   touched().clear();
 }
 
+void report_train(const std::vector<double>& values, const std::vector<double>& weights,
+                  double target, const char* label) {
+  ces::record_train(values, weights, target, label ? label : "");
+}
+
 void record_error(const std::string& label, double err) {
   auto& r = error_table()[label];
   r.label = label;
@@ -275,6 +281,7 @@ gradient_ptr expectation_gradient(const scores_ptr& s, const std::vector<double>
 
 void train_tracked(double value, const gradient_ptr& g, double target, const char* label) {
   if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  report_train({value}, {}, target, label);
   if (!training()) {
     record_error(label ? label : "unnamed", value - target);
     return;

@@ -1,7 +1,9 @@
 // ces::run_program: the common flags of spec §6, parsed with CLI11.
 #include <ces/config.hpp>
 #include <ces/error.hpp>
+#include <ces/fa.hpp>
 #include <ces/program.hpp>
+#include <ces/sim.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -9,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -23,6 +26,10 @@ std::vector<std::string>& program_args() {
 bool& training_flag() {
   static bool on = false;
   return on;
+}
+std::string& weights_path() {
+  static std::string p;
+  return p;
 }
 
 std::string program_name(int argc, char** argv) {
@@ -54,6 +61,14 @@ int parse_flags(int argc, char** argv) {
   auto* samples_opt = app.add_option("--samples", samples, "samples per sampled distribution")
                           ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
   app.add_flag("--train", train, "training mode: .train() updates the approximators");
+  double time_limit = 0;
+  std::string trace_path, report_path;
+  app.add_option("--time", time_limit, "simulated seconds a robot program runs, then ends cleanly")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--weights", weights_path(),
+                 "approximators' parameters: loaded at start, saved at the end of a --train run");
+  app.add_option("--trace", trace_path, "write every simulator cycle to FILE (JSON lines)");
+  app.add_option("--report", report_path, "write the run's report to FILE (JSON)");
   std::vector<std::string> reversed(ours.rbegin(), ours.rend());
   try {
     app.parse(reversed);
@@ -67,7 +82,20 @@ int parse_flags(int argc, char** argv) {
   if (*samples_opt) config().samples = samples;
   if (*seed_opt) seed(seed_value);
   set_training(train);
+  sim_options& so = default_sim_options();
+  so.time_limit = time_limit;
+  so.trace_path = trace_path;
+  so.report_path = report_path;
   return 0;
+}
+
+// The program's life: weights in, the program (a robot program ends cleanly when its simulated
+// time is used up, then writes its report and trace), weights out.
+int run_lifecycle(const std::function<int()>& body) {
+  if (!weights_path().empty()) use_weights_file(weights_path());
+  const int status = run_robot_program(body);
+  finish_weights();
+  return status;
 }
 
 template <class F>
@@ -86,7 +114,7 @@ int guarded(const std::string& name, F f) {
 int run_program(int argc, char** argv, int (*user_main)()) {
   const int p = parse_flags(argc, argv);
   if (p) return p == 1 ? 0 : 2;
-  return guarded(program_name(argc, argv), [&] { return user_main(); });
+  return guarded(program_name(argc, argv), [&] { return run_lifecycle([&] { return user_main(); }); });
 }
 
 int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
@@ -99,8 +127,9 @@ int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
   pointers.clear();
   for (std::string& s : storage) pointers.push_back(s.data());
   pointers.push_back(nullptr);
-  return guarded(program_name(argc, argv),
-                 [&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
+  return guarded(program_name(argc, argv), [&] {
+    return run_lifecycle([&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
+  });
 }
 
 const std::vector<std::string>& args() { return program_args(); }

@@ -57,7 +57,7 @@ TEST_CASE("observation API on exact values", "[exact]") {
   CHECK((draw == 1 || draw == 2 || draw == 5));
 }
 
-TEST_CASE("comparisons give prob<bool>; P() reads it", "[exact]") {
+TEST_CASE("comparisons give prob<bool>, and P() reads it", "[exact]") {
   prob<int> x = {{1, 0.25}, {2, 0.25}, {3, 0.5}};
   prob<bool> b = x > 1;
   CHECK(P(b) == 0.75);

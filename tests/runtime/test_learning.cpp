@@ -391,7 +391,7 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
   CHECK(double(within) >= 0.95 * double(fd.size()));
 }
 
-TEST_CASE("--weights: a training run saves, the next run loads by name, mismatches are refused",
+TEST_CASE("weight files (--weights): a training run saves, the next run loads by name, mismatches are refused",
           "[learning][weights]") {
   using Catch::Matchers::Contains;
   const std::string path = "ces_test_weights.json";

@@ -7,7 +7,7 @@
 using namespace ces;
 using ces_test::str;
 
-TEST_CASE("outputs start as a draw of their current value; weights multiply", "[problock]") {
+TEST_CASE("outputs start as a draw of their current value, and weights multiply", "[problock]") {
   prob<int> x = BERNOULLI(0.3);
   prob<int> z = {{1, 0.5}, {2, 0.5}};
   problock(inputs(x), outputs(z), [&](int& x, int& z) {

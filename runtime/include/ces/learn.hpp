@@ -106,6 +106,11 @@ void record_error(const std::string& label, double error);
 
 bool want_scores();  // training mode on: operations should carry scores
 
+// Hands a trained value and its target to the robot's report (ces::record_train, robot.hpp):
+// values and weights (empty: equal) of the value's atoms or samples, in both modes.
+void report_train(const std::vector<double>& values, const std::vector<double>& weights,
+                  double target, const char* label);
+
 } // namespace detail
 
 // Errors recorded by .train() outside training mode (spec §5), per target label.

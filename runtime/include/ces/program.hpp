@@ -9,7 +9,10 @@
 //
 // An unknown flag, a stray argument or a malformed value is an error: one line on standard
 // error, exit status 2. An exception escaping the program is reported on one line, exit 1.
-// (The robot flags --time, --weights, --trace and --report arrive with the simulator.)
+//   --time S      simulated seconds for a robot program; then it ends cleanly (exit 0)
+//   --weights F   approximators' parameters: loaded at start, saved at the end of a --train run
+//   --trace F     every simulator cycle as JSON lines (docs/simulator.md)
+//   --report F    the run's report, one JSON object (spec §6 keys)
 #pragma once
 
 #include <string>

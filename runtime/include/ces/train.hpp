@@ -37,6 +37,10 @@ void train_value(const prob<T>& x, const T& target, const char* label) {
       if (x.values()[i] == target) pt += x.weight(i);
       if (x.weight(i) > x.weight(best)) best = i;
     }
+    if constexpr (std::is_convertible_v<T, double>) {
+      std::vector<double> v(x.values().begin(), x.values().end());
+      report_train(v, x.weights(), static_cast<double>(target), label);
+    }
     if (!training()) {
       record_error(label ? label : "unnamed", x.values()[best] == target ? 0.0 : 1.0);
       return;

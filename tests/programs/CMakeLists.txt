@@ -1,0 +1,17 @@
+# Robot programs written only from spec §6, compiled by cesc, run in the simulator.
+add_ces_executable(ces_drive_straight drive_straight.ces)
+add_ces_executable(ces_spin spin.ces)
+
+foreach(case IN ITEMS "drive_straight;some" "spin;none")
+  list(GET case 0 name)
+  list(GET case 1 expect)
+  add_test(NAME "robot program: ${name} runs its simulated time, collisions ${expect}"
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_${name}>
+                   -DREPORT=${CMAKE_CURRENT_BINARY_DIR}/${name}.report.json -DSECONDS=300 -DSEED=4
+                   -DCOLLISIONS=${expect} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_report.cmake)
+endforeach()
+
+# The same seed gives the same report (but for the wall-clock figures).
+add_test(NAME "robot program: the same seed gives the same report"
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_spin> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/same_report.cmake)

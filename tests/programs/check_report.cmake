@@ -1,0 +1,31 @@
+# Runs a robot program with --time and --report and checks the report's keys and collisions.
+#   cmake -DPROGRAM=... -DREPORT=... -DSECONDS=... -DSEED=... -DCOLLISIONS=none|some -P check_report.cmake
+execute_process(COMMAND ${PROGRAM} --time ${SECONDS} --seed ${SEED} --report ${REPORT}
+                RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "${PROGRAM} exited with ${status}: ${err}")
+endif()
+if(out MATCHES "implausible")
+  message(FATAL_ERROR "implausible sonar ranges: ${out}")
+endif()
+file(READ ${REPORT} report)
+foreach(key sim_seconds wall_seconds deliveries_requested deliveries_completed wrong_location
+            collisions position_rmse_m delivery_error_max_m orientation_rmse_rad
+            gesture_test_examples gesture_error_rate)
+  string(JSON value ERROR_VARIABLE missing GET "${report}" ${key})
+  if(missing)
+    message(FATAL_ERROR "the report lacks '${key}': ${report}")
+  endif()
+endforeach()
+string(JSON sim GET "${report}" sim_seconds)
+string(JSON collisions GET "${report}" collisions)
+if(sim LESS ${SECONDS} OR sim GREATER ${SECONDS}.5)
+  message(FATAL_ERROR "ran ${sim} simulated seconds, not ${SECONDS}")
+endif()
+if(COLLISIONS STREQUAL "none" AND NOT collisions EQUAL 0)
+  message(FATAL_ERROR "${collisions} collisions, expected none")
+endif()
+if(COLLISIONS STREQUAL "some" AND collisions LESS 1)
+  message(FATAL_ERROR "no collision, expected at least one")
+endif()
+message(STATUS "sim_seconds=${sim} collisions=${collisions}")

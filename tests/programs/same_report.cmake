@@ -1,0 +1,15 @@
+# Two runs with one seed: identical reports once wall_seconds and real_time_factor are removed.
+foreach(run a b)
+  execute_process(COMMAND ${PROGRAM} --time 120 --seed 9 --report ${DIR}/same_${run}.json
+                  RESULT_VARIABLE status)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "run ${run} failed")
+  endif()
+  file(READ ${DIR}/same_${run}.json r)
+  string(JSON r REMOVE "${r}" wall_seconds)
+  string(JSON r ERROR_VARIABLE none REMOVE "${r}" real_time_factor)
+  set(report_${run} "${r}")
+endforeach()
+if(NOT report_a STREQUAL report_b)
+  message(FATAL_ERROR "reports differ:\n${report_a}\n${report_b}")
+endif()
