@@ -34,6 +34,7 @@ struct Lift {
 struct Insertion {
   std::size_t origin = 0;
   std::string text;
+  std::size_t length = 0;  // .ces bytes it replaces
 };
 
 struct SemaInput {

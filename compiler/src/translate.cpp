@@ -116,7 +116,8 @@ Result translate(const std::string& displayName, const std::string& fullPath,
   if (hasErrors(res.diagnostics)) return res;
   for (const Insertion& ins : so.insertions) {
     Edit e;
-    e.begin = e.end = ins.origin;
+    e.begin = ins.origin;
+    e.end = ins.origin + ins.length;
     e.order = 20;
     e.pieces.push_back(Piece{ins.text, false, ins.origin});
     le.edits.push_back(std::move(e));
