@@ -8,3 +8,4 @@ add_ces_executable(ces_orientation orientation.ces)
 
 # Their tests are registered from tests/translate/CMakeLists.txt (examples/ is configured
 # before enable_testing()): see tests.cmake next to this file.
+add_ces_executable(ces_wall wall.ces)

@@ -21,3 +21,6 @@ add_test(NAME "example: unknown flag" COMMAND ces_problock --no-such-flag)
 set_tests_properties("example: unknown flag" PROPERTIES WILL_FAIL TRUE)
 add_test(NAME "example: --help" COMMAND ces_problock --help)
 set_tests_properties("example: --help" PROPERTIES PASS_REGULAR_EXPRESSION "--seed.*--samples.*--train")
+# Paper §3.2: a plain turn command computed from an expectation learns with .train().
+add_test(NAME "example: wall" COMMAND ces_wall --seed 3)
+set_tests_properties("example: wall" PROPERTIES PASS_REGULAR_EXPRESSION "learned: yes\n")
