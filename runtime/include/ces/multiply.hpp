@@ -138,23 +138,20 @@ namespace detail {
 template <class T>
 void truncate_sampled(prob<T>& x, double eps) {
   if constexpr (std::equality_comparable<T>) {
-    auto atoms = support(x);
-    std::vector<T> v;
-    std::vector<double> p;
-    for (auto& a : atoms) {
-      v.push_back(a.first);
-      p.push_back(a.second);
-    }
-    prob<T> merged = prob<T>::from_weighted_atoms(std::move(v), std::move(p));
+    // Equal values merged into atoms; an atom's score is its samples' weighted mean score.
+    std::vector<T> v(x.values().begin(), x.values().end());
+    std::vector<double> p(x.size());
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = x.weight(i);
+    prob<T> merged = prob<T>::from_weighted_atoms(std::move(v), std::move(p), x.scores());
     merged.truncate(eps);
-    // Back to N samples drawn from what is left.
+    // Back to N samples drawn from what is left; each keeps its atom's score.
     const std::size_t n = sample_count();
     const auto idx = resample_indices(merged.weights().empty() ? nullptr : merged.weights().data(),
                                       merged.size(), n);
     std::vector<T> out;
     out.reserve(n);
     for (auto i : idx) out.push_back(merged.values()[i]);
-    x = prob<T>::from_samples(std::move(out));
+    x = prob<T>::from_checked_samples(std::move(out), {}, {}, gather_scores(merged.scores(), idx));
   } else {
     (void)x;
     (void)eps;

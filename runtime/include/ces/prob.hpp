@@ -174,6 +174,7 @@ struct sample_scores;
 using scores_ptr = std::shared_ptr<const sample_scores>;
 scores_ptr merge_scores(const scores_ptr& s, const std::vector<std::uint32_t>& group,
                         const std::vector<double>& p, std::size_t merged);
+scores_ptr gather_scores(const scores_ptr& s, const std::vector<std::uint32_t>& idx);
 
 template <class T>
 void train_value(const prob<T>& x, const T& target, const char* label);
@@ -383,11 +384,13 @@ public:
         if (weight(i) > weight(best)) best = i;
       std::vector<T> v;
       std::vector<double> p;
+      std::vector<std::uint32_t> kept;
       double sum = 0.0;
       for (std::size_t i = 0; i < values_.size(); ++i) {
         if (weight(i) >= eps || i == best) {
           v.push_back(values_[i]);
           p.push_back(weight(i));
+          kept.push_back(static_cast<std::uint32_t>(i));
           sum += weight(i);
         }
       }
@@ -395,6 +398,9 @@ public:
       values_ = std::move(v);
       weights_ = std::move(p);
       density_.reset();
+      // The kept atoms keep their scores (the renormalisation needs none: losses and
+      // expectations are self-normalised, learn.hpp).
+      if (scores_) scores_ = detail::gather_scores(scores_, kept);
     } else {
       detail::truncate_sampled(*this, eps);
     }
