@@ -113,12 +113,57 @@ fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vect
     throw error(fmt::format("fa '{}': {} takes {} or {} numbers (in, out{}), not {}", state_->name,
                             kind_name(kind), sc, sc + 2, sc ? ", hidden" : "", args.size()));
   }
+  check_dims();
+  attach();
+}
+
+fa_core::fa_core(const char* name, output out, approximator_factory make, std::size_t in,
+                 std::size_t out_dim)
+    : state_(std::make_shared<fa_state>()), out_(out), factory_(std::move(make)) {
+  state_->name = name ? name : fmt::format("fa{}", registry().size());
+  if (!factory_) throw error(fmt::format("fa '{}': the approximator factory is empty", state_->name));
+  if ((in == 0) != (out_dim == 0))
+    throw error(fmt::format("fa '{}': input and output sizes must both be given (positive) or "
+                            "both be left to inference, not {} and {}",
+                            state_->name, in, out_dim));
+  in_dim_ = in;
+  out_dim_ = out_dim;
+  check_dims();
+  attach();
+}
+
+fa_core::fa_core(const char* name, output out, std::unique_ptr<approximator> model)
+    : state_(std::make_shared<fa_state>()), out_(out) {
+  state_->name = name ? name : fmt::format("fa{}", registry().size());
+  if (!model) throw error(fmt::format("fa '{}': the approximator is null", state_->name));
+  const std::size_t raw = model->output_size();
+  in_dim_ = model->input_size();
+  if (out_ == output::histogram && raw != fa_histogram_bins)
+    throw error(fmt::format("fa '{}': a prob<double> output needs {} raw outputs (one per "
+                            "histogram bin), the approximator has {}",
+                            state_->name, fa_histogram_bins, raw));
+  if (out_ == output::histograms && (raw == 0 || raw % fa_histogram_bins != 0))
+    throw error(fmt::format("fa '{}': a prob<vector<double>> output needs {} raw outputs per "
+                            "element, the approximator has {}",
+                            state_->name, fa_histogram_bins, raw));
+  out_dim_ = out_ == output::histogram ? 1 : out_ == output::histograms ? raw / fa_histogram_bins : raw;
+  check_dims();
+  check_user_model(model.get(), in_dim_, raw);
+  state_->model = std::move(model);
+  attach();
+}
+
+void fa_core::check_dims() {
   if (out_ == output::histogram && out_dim_ > 1)
     throw error(fmt::format("fa '{}': a prob<double> output is one-dimensional (out = 1, not {})",
                             state_->name, out_dim_));
   if (out_ == output::categorical && out_dim_ == 1)
     throw error(fmt::format("fa '{}': a prob<int> output needs at least 2 classes", state_->name));
   if (out_dim_ == 0) out_dim_ = out_ == output::categorical ? 2 : 1;
+}
+
+// Registers the approximator and, under --weights, loads its entry.
+void fa_core::attach() {
   registry().push_back(state_);
   if (auto& ws = session()) {
     ws->kept.push_back(state_);
@@ -129,13 +174,34 @@ fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vect
         throw error(fmt::format("weight file '{}', approximator '{}': the file has no approximator "
                                 "of this name (the program declares it); nothing was loaded",
                                 ws->path, state_->name));
-      if (!in_dim_) in_dim_ = shape.front(); // a Table 1 declaration takes its input size from it
+      // A Table 1 declaration takes its input size from the entry (the first shape entry: every
+      // kind's shape starts with its input size, docs/learning.md).
+      if (!in_dim_) in_dim_ = shape.front();
       ensure(in_dim_);
       ws->store->load_into(state_->name, *state_->model); // checks kind and shape
       return;
     }
   }
   if (in_dim_) ensure(in_dim_);
+}
+
+std::size_t fa_core::raw_outputs() const {
+  return out_ == output::histogram    ? fa_histogram_bins
+         : out_ == output::histograms ? fa_histogram_bins * out_dim_
+                                      : out_dim_;
+}
+
+void fa_core::check_user_model(const approximator* m, std::size_t in, std::size_t raw) const {
+  if (!m) throw error(fmt::format("fa '{}': the approximator factory returned null", state_->name));
+  const std::string kind = m->kind();
+  if (kind.empty())
+    throw error(fmt::format("fa '{}': the approximator's kind() is empty (weight files and "
+                            "messages need a name)",
+                            state_->name));
+  if (m->input_size() != in || m->output_size() != raw)
+    throw error(fmt::format("fa '{}': the {} approximator has {} inputs and {} raw outputs, but "
+                            "{} and {} are needed",
+                            state_->name, kind, m->input_size(), m->output_size(), in, raw));
 }
 
 fa_core::~fa_core() = default;
@@ -157,9 +223,13 @@ void fa_core::ensure(std::size_t in) {
   }
   in_dim_ = in;
   if (in == 0) throw error(fmt::format("fa '{}': an input of size 0", state_->name));
-  const std::size_t raw = out_ == output::histogram    ? fa_histogram_bins
-                          : out_ == output::histograms ? fa_histogram_bins * out_dim_
-                                                       : out_dim_;
+  const std::size_t raw = raw_outputs();
+  if (factory_) {
+    auto m = factory_(in, raw);
+    check_user_model(m.get(), in, raw);
+    state_->model = std::move(m);
+    return;
+  }
   // Initial parameters depend on the program's seed and the approximator's name only, so adding
   // an approximator does not change the others, nor the program's random stream.
   unsigned long long h = 1469598103934665603ull ^ current_seed();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -41,8 +42,16 @@ public:
 };
 
 // The kinds the runtime ships. A user's kind is any class implementing `approximator`, passed
-// to fa<>'s constructor as a factory (see fa.hpp).
+// to fa<>'s constructor as a factory or as a ready instance (see fa.hpp, docs/learning.md
+// "Adding a kind").
 enum class approximator_kind { twoLayerNeuronet, linear };
+// A user kind's factory: fa<> calls it once, when it knows its sizes, with the input size and
+// the number of *raw* outputs it needs (Out = double / vector<double>: out_dim; prob<int>: the
+// number of classes; prob<double>: fa_histogram_bins; prob<vector<double>>: fa_histogram_bins
+// per element). The result must have exactly these sizes and a non-empty kind() (ces::error
+// naming the approximator otherwise). It initialises its own parameters.
+using approximator_factory =
+    std::function<std::unique_ptr<approximator>(std::size_t in, std::size_t raw_out)>;
 inline constexpr approximator_kind twoLayerNeuronet = approximator_kind::twoLayerNeuronet;
 inline constexpr approximator_kind linear = approximator_kind::linear;
 

@@ -14,6 +14,9 @@
 //   * prob<std::vector<double>> — out_dim such histograms, one per element, drawn independently.
 // A prob<> input is evaluated per draw: each input sample gives one output draw, which keeps the
 // input sample's weight and score and adds its own.
+// Kinds: the shipped ones (approximator_kind), or a user's class implementing ces::approximator,
+// given as a factory `(in, raw_out) -> std::unique_ptr<approximator>` (sizes given or inferred)
+// or as a ready std::unique_ptr<approximator> (docs/learning.md, "Adding a kind").
 // A Table 1 declaration infers the input size at the first eval; later evals of another size,
 // and any eval that does not match declared sizes, throw ces::error naming the approximator and
 // both sizes. cesc passes the variable's name (fa_name) for weight files and messages.
@@ -45,6 +48,11 @@ class fa_core {
 public:
   enum class output { plain, categorical, histogram, histograms };
   fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args);
+  // A user kind: made by `make` once the sizes are known (in = 0: inferred at the first eval;
+  // out_dim = 0: the output type's default).
+  fa_core(const char* name, output out, approximator_factory make, std::size_t in, std::size_t out_dim);
+  // A user kind, ready made: the sizes are the model's.
+  fa_core(const char* name, output out, std::unique_ptr<approximator> model);
   fa_core(const fa_core&) = delete;
   fa_core& operator=(const fa_core&) = delete;
   ~fa_core();
@@ -68,9 +76,14 @@ public:
 
 private:
   void ensure(std::size_t in);
+  void check_dims();
+  void attach();
+  std::size_t raw_outputs() const;
+  void check_user_model(const approximator* m, std::size_t in, std::size_t raw) const;
   std::shared_ptr<fa_state> state_;
   output out_;
-  approximator_kind kind_;
+  approximator_kind kind_ = approximator_kind::linear;
+  approximator_factory factory_; // a user kind (empty: a shipped kind_)
   std::vector<std::size_t> structure_;
   std::size_t in_dim_ = 0, out_dim_ = 0; // 0: infer
 };
@@ -147,6 +160,21 @@ public:
     requires(std::is_convertible_v<Sizes, std::size_t> && ...)
   fa(fa_name name, approximator_kind kind, Sizes... sizes)
       : core_(name.name, detail::fa_output_kind<Out>::value, kind, {std::size_t(sizes)...}) {}
+  // A user-defined kind (docs/learning.md, "Adding a kind"): a factory called with the input
+  // size and the number of raw outputs, with the sizes given or (Table 1 form) inferred...
+  explicit fa(approximator_factory make)
+      : core_(nullptr, detail::fa_output_kind<Out>::value, std::move(make), 0, 0) {}
+  fa(approximator_factory make, std::size_t in_dim, std::size_t out_dim)
+      : core_(nullptr, detail::fa_output_kind<Out>::value, std::move(make), in_dim, out_dim) {}
+  fa(fa_name name, approximator_factory make)
+      : core_(name.name, detail::fa_output_kind<Out>::value, std::move(make), 0, 0) {}
+  fa(fa_name name, approximator_factory make, std::size_t in_dim, std::size_t out_dim)
+      : core_(name.name, detail::fa_output_kind<Out>::value, std::move(make), in_dim, out_dim) {}
+  // ... or a ready instance, whose sizes are its own.
+  explicit fa(std::unique_ptr<approximator> model)
+      : core_(nullptr, detail::fa_output_kind<Out>::value, std::move(model)) {}
+  fa(fa_name name, std::unique_ptr<approximator> model)
+      : core_(name.name, detail::fa_output_kind<Out>::value, std::move(model)) {}
 
   // Any contiguous run of doubles.
   Out eval(const std::vector<double>& in) { return eval_raw(in.data(), in.size()); }
