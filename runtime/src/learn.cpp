@@ -163,32 +163,44 @@ scores_ptr add_weighted_scores(const scores_ptr& s, std::size_t n, const scores_
                                const std::vector<std::uint32_t>& cols, const std::vector<double>& r,
                                std::size_t per_row) {
   if (!t) return s;
+  // Sample i takes the score of ONE of its neighbours, drawn with probability r_ij: an unbiased
+  // estimate of the mixture sum_j r_ij t_j that keeps the scores factored (a gather of t's
+  // shared tables, O(n) per part) instead of n x per_row x k dense coefficients per part, which
+  // made a Bayes update with scores cost 100x its evaluation (docs/learning.md, "multiply").
+  // The draw uses a counter-based hash, not the program's random engine, so training does not
+  // move the program's random stream; one draw per sample, shared by all parts (the neighbour's
+  // parts belong together).
+  static std::uint64_t call = 0;
+  ++call;
+  std::vector<std::uint32_t> chosen(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t z = (call * 0x9E3779B97F4A7C15ull) ^ (std::uint64_t(i) * 0xBF58476D1CE4E5B9ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    const double u = static_cast<double>(z >> 11) * 0x1.0p-53;
+    const double* ri = r.data() + i * per_row;
+    double total = 0.0;
+    for (std::size_t j = 0; j < per_row; ++j) total += ri[j];
+    std::size_t j = 0;
+    double acc = ri[0];
+    while (j + 1 < per_row && acc <= u * total) acc += ri[++j];
+    chosen[i] = cols[i * per_row + j];
+  }
   auto extra = std::make_shared<sample_scores>();
   extra->n = n;
+  extra->parts.reserve(t->parts.size());
   for (const score_part& p : t->parts) {
-    std::vector<double> coeff(n * p.k, 0.0);
-    std::vector<std::uint32_t> rows(n, 0);
-    const bool per_draw = p.table_row != nullptr;
-    for (std::size_t i = 0; i < n; ++i) {
-      // Per-draw inputs: a mix spans several input rows; keep the dominant row's share.
-      std::uint32_t keep_row = 0;
-      if (per_draw) {
-        std::size_t best = 0;
-        for (std::size_t j = 1; j < per_row; ++j)
-          if (r[i * per_row + j] > r[i * per_row + best]) best = j;
-        keep_row = input_row(p, p.pick[cols[i * per_row + best]]);
-        rows[i] = keep_row;
-      }
-      for (std::size_t j = 0; j < per_row; ++j) {
-        const double w = r[i * per_row + j];
-        if (w == 0.0) continue;
-        const std::uint32_t t_row = p.pick[cols[i * per_row + j]];
-        if (per_draw && input_row(p, t_row) != keep_row) continue;
-        const double* c = p.table->data() + std::size_t(t_row) * p.k;
-        for (std::size_t k = 0; k < p.k; ++k) coeff[i * p.k + k] += w * p.scale * c[k];
-      }
-    }
-    extra->parts.push_back(dense_part(p, n, std::move(coeff), std::move(rows), per_draw));
+    score_part q;
+    q.rec = p.rec;
+    q.k = p.k;
+    q.table = p.table;
+    q.table_row = p.table_row;
+    q.scale = p.scale;
+    q.age = p.age;
+    q.pick.resize(n);
+    for (std::size_t i = 0; i < n; ++i) q.pick[i] = p.pick[chosen[i]];
+    extra->parts.push_back(std::move(q));
   }
   return add_scores(s, extra);
 }

@@ -89,9 +89,10 @@ scores_ptr merge_scores(const scores_ptr& s, const std::vector<std::uint32_t>& g
 // One Bayes update later: every part's coefficients times the decay, one update older; parts
 // past the horizon are dropped.
 scores_ptr decay_scores(const scores_ptr& s);
-// s_i + sum_j r_ij t_j: add to each of the n samples of s the responsibility-weighted scores
-// of another value's samples; sparse, per_row entries per sample: column cols[i * per_row + j]
-// with responsibility r[i * per_row + j].
+// s_i + t_{j_i}: add to each of the n samples of s the score of one of another value's samples,
+// j_i drawn with the responsibilities (an unbiased estimate of sum_j r_ij t_j that stays
+// factored); per_row entries per sample: column cols[i * per_row + j] with responsibility
+// r[i * per_row + j].
 scores_ptr add_weighted_scores(const scores_ptr& s, std::size_t n, const scores_ptr& t,
                                const std::vector<std::uint32_t>& cols, const std::vector<double>& r,
                                std::size_t per_row);
