@@ -29,3 +29,13 @@ set_tests_properties("learn: a save killed mid-way leaves the old or the new com
 # Building ces_learn_tests builds the crash test too, so `--target ces_learn_tests` is enough
 # before `ctest -R learn`.
 add_dependencies(ces_learn_tests ces_learn_kill_save)
+
+# Gradient checks against finite differences of the exact expected loss for the operation
+# classes tests/runtime/test_learning.cpp does not cover (lifted functions, truncation,
+# resampling, loop iterations, assignment). The source lives beside the runtime tests; it is
+# built here, as its own executable, so the runtime test list stays as it is.
+add_executable(ces_gradient_tests ../runtime/main.cpp ../runtime/test_gradients_more.cpp)
+target_include_directories(ces_gradient_tests PRIVATE ../runtime)
+target_link_libraries(ces_gradient_tests PRIVATE ces::runtime Catch2::Catch2)
+target_compile_options(ces_gradient_tests PRIVATE -Wall -Wextra)
+catch_discover_tests(ces_gradient_tests TEST_PREFIX "gradient: " EXTRA_ARGS -w NoTests)
