@@ -15,3 +15,11 @@ endforeach()
 add_test(NAME "robot program: the same seed gives the same report"
          COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_spin> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/same_report.cmake)
+
+# Spec §5 only (issue 4's "done when"): a net trained only through a branch in a problock, and a
+# plain double computed from an expectation trained with .train(), both with default settings.
+add_ces_executable(ces_spec_learning spec_learning.ces)
+add_test(NAME "learning program: spec_learning learns both tasks with default settings"
+         COMMAND ces_spec_learning)
+set_tests_properties("learning program: spec_learning learns both tasks with default settings"
+                     PROPERTIES TIMEOUT 600) # the exit status says whether both were learned
