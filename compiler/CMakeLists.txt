@@ -44,3 +44,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/cmake/CESCompiler.cmake DESTINATION ${CES_IN
 
 # add_ces_executable() for the project's own examples and tests.
 include(${PROJECT_SOURCE_DIR}/cmake/CESCompiler.cmake)
+
+# libFuzzer targets (CES_BUILD_FUZZERS, Clang only): compiler/fuzz, docs/reliability.md.
+if(CES_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

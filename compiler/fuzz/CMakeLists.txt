@@ -1,0 +1,59 @@
+# libFuzzer targets for cesc (CES_BUILD_FUZZERS, off by default; Clang only). docs/reliability.md
+#   cmake --preset fuzz && cmake --build --preset fuzz
+#   build-fuzz/compiler/fuzz/cesc_fuzz_lexpass    -max_total_time=60 CORPUS build-fuzz/compiler/fuzz/seeds
+#   CESC_FUZZ_PCH=build-fuzz/compiler/fuzz/ces.hpp.pch build-fuzz/compiler/fuzz/cesc_fuzz_translate ...
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "CES_BUILD_FUZZERS needs Clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+set(_san address,undefined)
+# The library under test is instrumented for coverage and the sanitizers; the fuzzers link libFuzzer.
+target_compile_options(cesc_lib PRIVATE -fsanitize=fuzzer-no-link,${_san} -fno-omit-frame-pointer
+                                        -fno-sanitize-recover=undefined)
+foreach(_f lexpass translate)
+  add_executable(cesc_fuzz_${_f} fuzz_${_f}.cpp)
+  target_link_libraries(cesc_fuzz_${_f} PRIVATE cesc_lib)
+  target_compile_options(cesc_fuzz_${_f} PRIVATE -fsanitize=fuzzer,${_san} -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=undefined)
+  target_link_options(cesc_fuzz_${_f} PRIVATE -fsanitize=fuzzer,${_san})
+endforeach()
+
+# The seed corpus: every .ces file of the examples and the golden tests.
+file(GLOB_RECURSE _seeds CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/examples/*.ces"
+     "${PROJECT_SOURCE_DIR}/tests/translate/*.ces" "${PROJECT_SOURCE_DIR}/tests/programs/*.ces")
+set(CESC_FUZZ_SEEDS "${CMAKE_CURRENT_BINARY_DIR}/seeds")
+file(MAKE_DIRECTORY "${CESC_FUZZ_SEEDS}")
+foreach(_s IN LISTS _seeds)
+  file(RELATIVE_PATH _rel "${PROJECT_SOURCE_DIR}" "${_s}")
+  string(REPLACE "/" "_" _flat "${_rel}")
+  configure_file("${_s}" "${CESC_FUZZ_SEEDS}/${_flat}" COPYONLY)
+endforeach()
+
+# <ces/ces.hpp> precompiled by the same Clang, for cesc_fuzz_translate (see fuzz_translate.cpp).
+set(_pch "${CMAKE_CURRENT_BINARY_DIR}/ces.hpp.pch")
+file(GLOB_RECURSE _runtime_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/runtime/include/*.hpp")
+add_custom_command(OUTPUT "${_pch}"
+  COMMAND ${CMAKE_CXX_COMPILER} -x c++-header -std=c++20 -fno-color-diagnostics
+          -I "${PROJECT_SOURCE_DIR}/runtime/include"
+          "${PROJECT_SOURCE_DIR}/runtime/include/ces/ces.hpp" -o "${_pch}"
+  DEPENDS ${_runtime_headers}
+  COMMENT "Precompiling <ces/ces.hpp> for cesc_fuzz_translate" VERBATIM)
+add_custom_target(cesc_fuzz_pch ALL DEPENDS "${_pch}")
+add_dependencies(cesc_fuzz_translate cesc_fuzz_pch)
+
+# The bounded runs CI does (scripts/test.sh): ctest --preset fuzz. A finding fails the test and
+# leaves crash-*/timeout-* files in the build directory.
+set(CESC_FUZZ_SECONDS 60 CACHE STRING "seconds per bounded fuzz run (ctest --preset fuzz)")
+set(CESC_FUZZ_TRANSLATE_SECONDS 30 CACHE STRING "seconds of the bounded whole-pipeline fuzz run")
+set(_corpus "${CMAKE_CURRENT_BINARY_DIR}/corpus")
+add_test(NAME "fuzz: cesc lexer pass"
+         COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+                 $<TARGET_FILE:cesc_fuzz_lexpass> -max_total_time=${CESC_FUZZ_SECONDS} -timeout=10
+                 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1
+                 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/lexpass- ${_corpus}/lexpass ${CESC_FUZZ_SEEDS})
+add_test(NAME "fuzz: cesc whole pipeline"
+         COMMAND ${CMAKE_COMMAND} -E env CESC_FUZZ_PCH=${_pch} ASAN_OPTIONS=detect_leaks=0
+                 $<TARGET_FILE:cesc_fuzz_translate> -max_total_time=${CESC_FUZZ_TRANSLATE_SECONDS}
+                 -timeout=60 -rss_limit_mb=4096 -max_len=4096 -print_final_stats=1
+                 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/translate- ${_corpus}/translate ${CESC_FUZZ_SEEDS})
+file(MAKE_DIRECTORY "${_corpus}/lexpass" "${_corpus}/translate")
+set_tests_properties("fuzz: cesc lexer pass" "fuzz: cesc whole pipeline" PROPERTIES LABELS fuzz)
