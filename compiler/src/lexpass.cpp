@@ -65,7 +65,7 @@ std::vector<Tok> tokenize(std::string_view text, const clang::LangOptions& lo) {
 class Parser {
 public:
   Parser(std::string_view text, LexResult& r)
-      : text_(text), r_(r), lo_(cxxLangOptions()), idents_(lo_), toks_(tokenize(text, lo_)) {}
+      : text_(text), r_(r), lo_(cxxLangOptions()), toks_(tokenize(text, lo_)) {}
 
   void run() {
     struct Open {
@@ -76,6 +76,7 @@ public:
     std::vector<std::size_t> pendingBlockBrace;  // token index of a problock's '{' -> block
     std::vector<int> pendingBlock;
     std::size_t mainBrace = npos;
+    bool mainClosed = false;
     for (std::size_t i = 0; i < toks_.size(); ++i) {
       const Tok& t = toks_[i];
       if (t.is(clang::tok::l_brace)) {
@@ -84,6 +85,8 @@ public:
           o = Open{1, pendingBlock.back()};
           pendingBlockBrace.pop_back();
           pendingBlock.pop_back();
+          // `int main() problock (..) {`: not a body of main (Clang reports it); nothing to add
+          if (i == mainBrace) r_.main.hasBody = false;
         } else if (i == mainBrace) {
           o = Open{2, -1};
         }
@@ -98,6 +101,7 @@ public:
         if (o.kind == 2) {
           r_.main.closeBrace = t.offset;
           r_.main.lastTokenEnd = toks_[i - 1].end();
+          mainClosed = true;
         }
         continue;
       }
@@ -124,6 +128,10 @@ public:
           !afterMemberOrScope(i))
         parseMain(i, mainBrace);
     }
+    // An unclosed main would get its `return 0;` and the generated main in the wrong place, and
+    // Clang's errors would then point at cesc's text: report it here, at main's '{'.
+    if (r_.main.hasBody && !mainClosed)
+      error(toks_[mainBrace].offset, "the body of main is never closed: expected '}'");
     for (const Open& o : stack)
       if (o.kind == 1) {
         const ProblockInfo& b = r_.problocks[static_cast<std::size_t>(o.block)];
@@ -161,8 +169,12 @@ private:
     if (i >= toks_.size()) return "the end of the file";
     return "'" + std::string(toks_[i].text) + "'";
   }
-  bool isKeyword(std::string_view name) {
-    return idents_.get(llvm::StringRef(name.data(), name.size())).isKeyword(lo_);
+  bool isKeyword(std::string_view name) const {
+    // One table of the C++20 keywords, built once and only read (find() adds nothing): building
+    // it per run (8192 buckets) dominated the lexer pass on small inputs.
+    static const clang::IdentifierTable keywords(cxxLangOptions());
+    const auto it = keywords.find(llvm::StringRef(name.data(), name.size()));
+    return it != keywords.end() && it->getValue()->isKeyword(lo_);
   }
 
   // problock ( [name {, name}] ; name {, name} ) {
@@ -306,7 +318,6 @@ private:
   std::string_view text_;
   LexResult& r_;
   clang::LangOptions lo_;
-  clang::IdentifierTable idents_;
   std::vector<Tok> toks_;
 };
 
@@ -320,14 +331,17 @@ LexResult lexPass(std::string_view text) {
 }
 
 LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
-  (void)src;
   LexEdits le;
+  // A body's braces may be the digraphs <% and %> (found by the lexer-pass fuzzer): the edits
+  // then cover the whole token and write the brace as cesc's text.
+  auto isDigraph = [&](std::size_t at) { return src.text().compare(at, 2, "<%") == 0 ||
+                                                src.text().compare(at, 2, "%>") == 0; };
   auto synth = [](std::string s, std::size_t anchor) { return Piece{std::move(s), false, anchor}; };
   auto copy = [](const std::string& s, std::size_t at) { return Piece{s, true, at}; };
   for (const ProblockInfo& b : lex.problocks) {
     Edit e;
     e.begin = b.keywordOffset;
-    e.end = b.openBrace + 1;
+    e.end = b.openBrace + (isDigraph(b.openBrace) ? 2 : 1);
     LexEdits::HeaderPieces hp;
     auto isOutput = [&](const std::string& n) {
       for (const HeaderName& o : b.outputs)
@@ -365,15 +379,15 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     }
     e.pieces.push_back(synth(") ", b.keywordOffset));
     hp.brace = e.pieces.size();
-    e.pieces.push_back(copy("{", b.openBrace));
+    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace) : copy("{", b.openBrace));
     le.headerEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(e));
     le.pieces.push_back(std::move(hp));
 
     Edit end;
     end.begin = b.closeBrace;
-    end.end = b.closeBrace + 1;
-    end.pieces.push_back(copy("}", b.closeBrace));
+    end.end = b.closeBrace + (isDigraph(b.closeBrace) ? 2 : 1);
+    end.pieces.push_back(isDigraph(b.closeBrace) ? synth("}", b.closeBrace) : copy("}", b.closeBrace));
     end.pieces.push_back(synth(");", b.closeBrace));
     le.endEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(end));

@@ -164,3 +164,33 @@ TEST_CASE("diagnostics are formatted as Clang does") {
   cesc::Diagnostic d = cesc::makeDiagnostic(src, src.text().find("y)"), cesc::Severity::Error, "bad");
   CHECK(cesc::formatDiagnostic(d) == "a.ces:2:15: error: bad\n  problock (x y) {}\n              ^\n");
 }
+
+// Found by the mutation test (docs/reliability.md): a truncated main got its `return 0;` at the
+// start of the file and Clang's errors pointed at text cesc had put there.
+TEST_CASE("an unclosed main is reported at its '{', and gets nothing inserted") {
+  const std::string t = "#include <x>\nmain(){\n  int k = 0;\n";
+  cesc::LexResult r = lexPass(t);
+  REQUIRE(!r.ok());
+  REQUIRE(r.messages.size() == 1);
+  CHECK(r.messages[0].message == "the body of main is never closed: expected '}'");
+  CHECK(r.messages[0].offset == t.find('{'));
+  // with an unclosed problock inside it, both are reported, in source order
+  cesc::LexResult b = lexPass("int main() {\n  problock (x; y) {\n");
+  REQUIRE(b.messages.size() == 2);
+  CHECK(b.messages[0].message.find("body of main is never closed") != std::string::npos);
+  CHECK(b.messages[1].message.find("body of this problock is never closed") != std::string::npos);
+  // a closed main is not affected
+  CHECK(lexPass("main(){ int k; }").ok());
+}
+
+TEST_CASE("a problock where main's body should be is not taken for main's body") {
+  const std::string t = "int main() problock (a; b) { b = a; }\n";
+  cesc::LexResult r = lexPass(t);
+  REQUIRE(r.ok());
+  REQUIRE(r.main.found);
+  CHECK_FALSE(r.main.hasBody);
+  // so no `return 0;` is inserted (before the fix it went to the start of the file)
+  const std::string out = lexOnly(t);
+  CHECK(out.find("return 0;") == std::string::npos);
+  CHECK(out.rfind("int ces_user_main() ::ces::problock(", 0) == 0);
+}
