@@ -10,6 +10,7 @@ add_executable(ces_learn_tests
   test_approximators.cpp
   test_optimizer.cpp
   test_weights.cpp
+  test_weights_robust.cpp
   test_user_kind.cpp
   # --- end of ces_learn_tests sources ---
 )
