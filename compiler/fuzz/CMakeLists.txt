@@ -1,7 +1,8 @@
 # libFuzzer targets for cesc (CES_BUILD_FUZZERS, off by default; Clang only). docs/reliability.md
 #   cmake --preset fuzz && cmake --build --preset fuzz
 #   build-fuzz/compiler/fuzz/cesc_fuzz_lexpass    -max_total_time=60 CORPUS build-fuzz/compiler/fuzz/seeds
-#   CESC_FUZZ_PCH=build-fuzz/compiler/fuzz/ces.hpp.pch build-fuzz/compiler/fuzz/cesc_fuzz_translate ...
+#   CESC_FUZZ_PCH=build-fuzz/compiler/fuzz/ces.hpp.pch CESC_FUZZ_RUNTIME_INCLUDE=build-fuzz/compiler/fuzz/runtime-include \
+#     build-fuzz/compiler/fuzz/cesc_fuzz_translate ...
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "CES_BUILD_FUZZERS needs Clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
 endif()
@@ -28,15 +29,19 @@ foreach(_s IN LISTS _seeds)
   configure_file("${_s}" "${CESC_FUZZ_SEEDS}/${_flat}" COPYONLY)
 endforeach()
 
-# <ces/ces.hpp> precompiled by the same Clang, for cesc_fuzz_translate (see fuzz_translate.cpp).
-set(_pch "${CMAKE_CURRENT_BINARY_DIR}/ces.hpp.pch")
+# <ces/ces.hpp> precompiled by the same Clang, for cesc_fuzz_translate (see fuzz_translate.cpp),
+# from a snapshot of the runtime headers taken at build time: an edit of the source tree's headers
+# during a run would make the PCH stale and every later input a fatal error.
 file(GLOB_RECURSE _runtime_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/runtime/include/*.hpp")
+set(_snapshot "${CMAKE_CURRENT_BINARY_DIR}/runtime-include")
+set(_pch "${CMAKE_CURRENT_BINARY_DIR}/ces.hpp.pch")
 add_custom_command(OUTPUT "${_pch}"
-  COMMAND ${CMAKE_CXX_COMPILER} -x c++-header -std=c++20 -fno-color-diagnostics
-          -I "${PROJECT_SOURCE_DIR}/runtime/include"
-          "${PROJECT_SOURCE_DIR}/runtime/include/ces/ces.hpp" -o "${_pch}"
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${_snapshot}"
+  COMMAND ${CMAKE_COMMAND} -E copy_directory "${PROJECT_SOURCE_DIR}/runtime/include" "${_snapshot}"
+  COMMAND ${CMAKE_CXX_COMPILER} -x c++-header -std=c++20 -fno-color-diagnostics -I "${_snapshot}"
+          "${_snapshot}/ces/ces.hpp" -o "${_pch}"
   DEPENDS ${_runtime_headers}
-  COMMENT "Precompiling <ces/ces.hpp> for cesc_fuzz_translate" VERBATIM)
+  COMMENT "Precompiling <ces/ces.hpp> (a snapshot) for cesc_fuzz_translate" VERBATIM)
 add_custom_target(cesc_fuzz_pch ALL DEPENDS "${_pch}")
 add_dependencies(cesc_fuzz_translate cesc_fuzz_pch)
 
@@ -51,7 +56,9 @@ add_test(NAME "fuzz: cesc lexer pass"
                  -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1
                  -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/lexpass- ${_corpus}/lexpass ${CESC_FUZZ_SEEDS})
 add_test(NAME "fuzz: cesc whole pipeline"
-         COMMAND ${CMAKE_COMMAND} -E env CESC_FUZZ_PCH=${_pch} ASAN_OPTIONS=detect_leaks=0
+         COMMAND ${CMAKE_COMMAND} -E env CESC_FUZZ_PCH=${_pch} CESC_FUZZ_RUNTIME_INCLUDE=${_snapshot}
+                 ASAN_OPTIONS=detect_leaks=1
+                 LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/compiler/lsan.supp
                  $<TARGET_FILE:cesc_fuzz_translate> -max_total_time=${CESC_FUZZ_TRANSLATE_SECONDS}
                  -timeout=60 -rss_limit_mb=4096 -max_len=4096 -print_final_stats=1
                  -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/translate- ${_corpus}/translate ${CESC_FUZZ_SEEDS})

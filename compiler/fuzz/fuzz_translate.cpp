@@ -3,7 +3,8 @@
 //
 // Each input is parsed by Clang together with <ces/ces.hpp>. To make that affordable the runtime
 // header is given as a precompiled header when CESC_FUZZ_PCH names one (the CMake target builds
-// it next to the fuzzer and the CTest/CI run passes it); the prelude's #include is then a no-op.
+// it next to the fuzzer from a snapshot of the runtime headers, CESC_FUZZ_RUNTIME_INCLUDE, and the
+// CTest/CI run passes both); the prelude's #include is then a no-op.
 // Checked besides "no crash": a failed translation has an error diagnostic, and every diagnostic
 // located in the .ces file has a line and column inside it.
 #include <cesc/cesc.hpp>
@@ -29,6 +30,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   gOptions.lineDirectives = true;
   if (const char* pch = std::getenv("CESC_FUZZ_PCH"); pch && *pch)
     gOptions.extraArgs = {"-include-pch", pch};
+  // the headers the PCH was built from (a snapshot, see CMakeLists.txt)
+  if (const char* inc = std::getenv("CESC_FUZZ_RUNTIME_INCLUDE"); inc && *inc) gOptions.runtimeInclude = inc;
   gVerbose = std::getenv("CESC_FUZZ_VERBOSE") != nullptr;
   // A setup that refuses everything (a stale precompiled header, headers not found) would fuzz
   // nothing but the error path: check that a correct program translates.
