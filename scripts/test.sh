@@ -1,8 +1,21 @@
 #!/usr/bin/env bash
-# Installs what CES needs (Debian 12, as root), builds everything and runs the whole test suite.
+# Installs what CES needs (Debian 12, as root), builds everything and runs the whole test suite;
+# then the AddressSanitizer + UBSan build of the suite and bounded fuzz runs of cesc
+# (docs/reliability.md says what each part covers and how to run it on its own).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+step() { printf '== %s (at %dm%02ds)\n' "$1" $((SECONDS / 60)) $((SECONDS % 60)); }
+step "build and test (preset default)"
 cmake --preset default
 cmake --build --preset default --parallel 2
 ctest --preset default
+step "AddressSanitizer + UndefinedBehaviorSanitizer (preset asan)"
+cmake --preset asan
+cmake --build --preset asan --parallel 2
+ctest --preset asan
+step "bounded fuzz runs of cesc (preset fuzz)"
+cmake --preset fuzz
+cmake --build --preset fuzz --parallel 2
+ctest --preset fuzz
+step "all passed"
