@@ -50,6 +50,90 @@ void softmax(std::vector<double>& a) {
   for (double& v : a) v /= s;
 }
 
+// ---- input standardisation ----
+// A robot program hands its nets raw sensor units (sonar in cm, pixels in [0, 1] on a varying
+// background), and online training on them with tanh units stalls: large common-mode inputs
+// saturate the units or drown the signal. Shipped kinds therefore see each input standardised,
+// (x - mean) / sd, with running statistics over every evaluation in training mode (each
+// evaluation weighs 1 in total, spread over its rows, so a per-draw evaluation counts once);
+// outside training mode they stay as trained. Running means settle (the k-th evaluation moves
+// them by 1/k), so the function the net learns stops shifting early in a long training run. The
+// statistics are an approximator-shaped record (kind "inputStandardizer", shape {I}, values
+// [mean (I), M2 (I), total weight]) so that weight files store and check them like any entry.
+
+class input_stats final : public approximator {
+public:
+  explicit input_stats(std::size_t in) : in_(in), p_(2 * in + 1, 0.0) {}
+  std::string kind() const override { return "inputStandardizer"; }
+  std::size_t input_size() const override { return in_; }
+  std::size_t output_size() const override { return in_; }
+  std::vector<std::size_t> shape() const override { return {in_}; }
+  std::span<double> parameters() override { return p_; }
+  std::span<const double> parameters() const override { return p_; }
+  void forward(const double* in, double* out) const override {
+    const double* mean = p_.data();
+    const double* m2 = p_.data() + in_;
+    const double w = p_[2 * in_];
+    for (std::size_t i = 0; i < in_; ++i) {
+      const double sd = w > 0.0 ? std::sqrt(m2[i] / w) : 0.0;
+      out[i] = sd > 1e-9 ? (in[i] - mean[i]) / sd : in[i] - mean[i];
+    }
+  }
+  void backward(const double*, const double*, double*) const override {} // not trained
+  // Weighted Welford update with one input row of weight w.
+  void observe(const double* x, double w) {
+    double* mean = p_.data();
+    double* m2 = p_.data() + in_;
+    double& total = p_[2 * in_];
+    total += w;
+    const double f = w / total;
+    for (std::size_t i = 0; i < in_; ++i) {
+      const double d = x[i] - mean[i];
+      mean[i] += f * d;
+      m2[i] += w * d * (x[i] - mean[i]);
+    }
+  }
+
+private:
+  std::size_t in_;
+  std::vector<double> p_;
+};
+
+// A shipped kind behind its input statistics: the same kind, shape and parameters (weight files
+// see the kind itself), evaluated and differentiated at the standardised input.
+class standardised final : public approximator {
+public:
+  standardised(std::unique_ptr<approximator> inner)
+      : inner_(std::move(inner)), stats_(inner_->input_size()), buf_(inner_->input_size()) {}
+  std::string kind() const override { return inner_->kind(); }
+  std::size_t input_size() const override { return inner_->input_size(); }
+  std::size_t output_size() const override { return inner_->output_size(); }
+  std::vector<std::size_t> shape() const override { return inner_->shape(); }
+  std::span<double> parameters() override { return inner_->parameters(); }
+  std::span<const double> parameters() const override { return inner_->parameters(); }
+  void forward(const double* in, double* out) const override {
+    stats_.forward(in, buf_.data());
+    inner_->forward(buf_.data(), out);
+  }
+  void backward(const double* in, const double* v, double* grad) const override {
+    stats_.forward(in, buf_.data());
+    inner_->backward(buf_.data(), v, grad);
+  }
+  input_stats& stats() { return stats_; }
+
+private:
+  std::unique_ptr<approximator> inner_;
+  input_stats stats_;
+  mutable std::vector<double> buf_;
+};
+
+// Training mode: the statistics learn from this evaluation's input rows.
+void observe_inputs(fa_state& st, const double* x, double weight) {
+  if (st.inputs && training()) static_cast<input_stats*>(st.inputs)->observe(x, weight);
+}
+
+std::string stats_entry(const std::string& name) { return name + ":inputs"; }
+
 std::size_t draw_from(const std::vector<double>& p) {
   double u = uniform01();
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -179,6 +263,14 @@ void fa_core::attach() {
       if (!in_dim_) in_dim_ = shape.front();
       ensure(in_dim_);
       ws->store->load_into(state_->name, *state_->model); // checks kind and shape
+      if (state_->inputs) {
+        // A file written before inputs were standardised has no statistics: its weights were
+        // trained on raw inputs, which frozen empty statistics (mean 0, no scaling) reproduce.
+        if (ws->store->find(stats_entry(state_->name), kind, shape))
+          ws->store->load_into(stats_entry(state_->name), *state_->inputs);
+        else
+          state_->inputs = nullptr; // and the wrapper keeps mean 0, no scaling
+      }
       return;
     }
   }
@@ -234,11 +326,19 @@ void fa_core::ensure(std::size_t in) {
   // an approximator does not change the others, nor the program's random stream.
   unsigned long long h = 1469598103934665603ull ^ current_seed();
   for (char c : state_->name) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  state_->model = make_approximator(kind_, in, raw, structure_, h);
+  auto kind = make_approximator(kind_, in, raw, structure_, h);
+  if (!config().standardize_inputs) {
+    state_->model = std::move(kind);
+    return;
+  }
+  auto model = std::make_unique<standardised>(std::move(kind));
+  state_->inputs = &model->stats();
+  state_->model = std::move(model);
 }
 
-std::vector<double> fa_core::eval_plain(const double* in, std::size_t n) {
+std::vector<double> fa_core::eval_plain(const double* in, std::size_t n, double observe_weight) {
   ensure(n);
+  observe_inputs(*state_, in, observe_weight);
   std::vector<double> out(state_->model->output_size());
   state_->model->forward(in, out.data());
   return out;
@@ -332,7 +432,7 @@ void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in
   for (std::size_t i = 0; i < m; ++i) {
     const double* x = row_data(in, d.idx[i]);
     const std::size_t n = row_size(in, d.idx[i]);
-    std::vector<double> p = core.eval_plain(x, n);
+    std::vector<double> p = core.eval_plain(x, n, 1.0 / static_cast<double>(m));
     softmax(p);
     cls[i] = draw_from(p);
     if (scored) {
@@ -467,7 +567,7 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
   for (std::size_t i = 0; i < m; ++i) {
     const double* x = row_data(in, d.idx[i]);
     const std::size_t n = row_size(in, d.idx[i]);
-    std::vector<double> p = core.eval_plain(x, n);
+    std::vector<double> p = core.eval_plain(x, n, 1.0 / static_cast<double>(m));
     raw = p.size();
     block_softmax(p, bins);
     const std::size_t dims = raw / bins;
@@ -520,6 +620,7 @@ std::vector<named_approximator> live_approximators() {
   for (const auto& w : r) {
     auto s = w.lock();
     if (s->model) out.push_back({s->name, s->model.get()});
+    if (s->model && s->inputs) out.push_back({stats_entry(s->name), s->inputs});
   }
   return out;
 }

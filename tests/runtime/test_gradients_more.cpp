@@ -26,9 +26,17 @@ namespace {
 
 constexpr std::size_t K = fa_histogram_bins;
 
+// Finite differences test the gradient at fixed inputs: no input statistics learning between
+// the evaluations (docs/learning.md, "Input standardisation").
 struct training_mode {
-  training_mode() { ces::set_training(true); }
-  ~training_mode() { ces::set_training(false); }
+  training_mode() {
+    ces::set_training(true);
+    ces::config().standardize_inputs = false;
+  }
+  ~training_mode() {
+    ces::set_training(false);
+    ces::config().standardize_inputs = true;
+  }
 };
 
 template <class Net>

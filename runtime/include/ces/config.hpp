@@ -25,6 +25,10 @@ struct runtime_config {
   // multiply(): below this share of effective samples the plain reweighting counts as
   // collapsed and the robust fallback (see multiply.hpp) takes over.
   double multiply_min_ess = 0.1;
+  // Approximators of the shipped kinds created while this is on see their inputs standardised
+  // by statistics learnt in training mode (docs/learning.md, "Input standardisation"). Gradient
+  // checks against finite differences turn it off: they test the gradient at fixed inputs.
+  bool standardize_inputs = true;
 
   std::size_t effective_exact_limit() const { return exact_limit ? exact_limit : samples; }
 };

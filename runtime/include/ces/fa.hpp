@@ -60,7 +60,8 @@ public:
   const std::string& name() const;
   void set_learning_rate(double r);
 
-  std::vector<double> eval_plain(const double* in, std::size_t n);
+  // observe_weight: this input row's share of one evaluation in the input statistics.
+  std::vector<double> eval_plain(const double* in, std::size_t n, double observe_weight = 1.0);
   prob<int> eval_categorical(const double* in, std::size_t n);
   prob<double> eval_histogram(const double* in, std::size_t n);
   prob<std::vector<double>> eval_histograms(const double* in, std::size_t n);

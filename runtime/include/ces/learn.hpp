@@ -44,6 +44,10 @@ namespace detail {
 struct fa_state {
   std::string name;
   std::unique_ptr<approximator> model;
+  // Shipped kinds see their inputs standardised (docs/learning.md, "Input standardisation"):
+  // `model` is then a wrapper around the kind, and `inputs` its statistics (saved in weight
+  // files as the entry "<name>:inputs"); null for a user's kind.
+  approximator* inputs = nullptr;
   std::unique_ptr<optimizer> opt;
   std::vector<double> pending;  // gradient accumulated during one train() call
   double learning_rate = 1e-2;

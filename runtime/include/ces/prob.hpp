@@ -289,12 +289,10 @@ public:
       // All samples equal: the point mass, exactly (`y = x; y = y - x;` in a problock).
       const T& first = values.front();
       if (std::all_of(values.begin() + 1, values.end(), [&](const T& v) { return v == first; })) {
-        if (scores) {
-          std::vector<double> p(values.size());
-          for (std::size_t i = 0; i < p.size(); ++i)
-            p[i] = weights.empty() ? 1.0 / double(p.size()) : weights[i];
-          r.scores_ = detail::merge_scores(scores, std::vector<std::uint32_t>(p.size(), 0), p, 1);
-        }
+        // A point mass has probability 1 whatever the parameters: its score is 0, so the
+        // samples' scores are dropped (merging them would cost n x parts x k for nothing; the
+        // robot's `probTransl * cos(theta)` is this point mass whenever it stands still).
+        (void)scores;
         r.values_.assign(1, first);
         return r;
       }

@@ -143,6 +143,12 @@ struct sim_options {
   enum class progress_mode { automatic, never, always } progress = progress_mode::automatic;
   bool people = true;         // false: nobody walks the corridor
   bool dispatcher = true;     // false: nobody at home (blank images everywhere)
+  // Guided runs (docs/simulator.md, "Guided training"): an operator drives the robot through
+  // the requested deliveries on the true pose, as the paper's hand-collected training data was
+  // gathered; the program's SETVEL commands are recorded, not executed. automatic: guided
+  // exactly when the program is in training mode when the simulator is created; CES_GUIDE=0/1
+  // in the environment overrides automatic.
+  enum class guide_mode { automatic, on, off } guide = guide_mode::automatic;
 };
 // The options the default simulator is created with (filled by the program wrapper).
 sim_options& default_sim_options();

@@ -11,8 +11,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
+#include <string_view>
 #include <unistd.h>
 
 #include "sim_random.hpp"
@@ -205,6 +207,14 @@ struct simulator::impl {
 
   sim_stats st;
 
+  // Guided runs: the operator's own plan of the trip (delivery points, then home).
+  bool guided = false;
+  std::vector<vec2> guide_goals;
+  std::size_t guide_active = 0;
+  double guide_pause_until = -inf;
+  static constexpr double guide_gesture_session = 600; // s at home at the start
+  double prog_v = 0, prog_omega = 0; // the program's last SETVEL while guided (m/s, rad/s)
+
   // Trace.
   std::FILE* trace = nullptr;
   std::string trace_tmp, buf, head;
@@ -251,6 +261,15 @@ struct simulator::impl {
       trace_tmp = fmt::format("{}.tmp.{}", opt.trace_path, static_cast<long>(::getpid()));
       trace = std::fopen(trace_tmp.c_str(), "wb");
       if (!trace) throw error(fmt::format("cannot write the trace file '{}'", trace_tmp));
+    }
+    switch (opt.guide) {
+      case sim_options::guide_mode::on: guided = true; break;
+      case sim_options::guide_mode::off: guided = false; break;
+      case sim_options::guide_mode::automatic: {
+        guided = training();
+        if (const char* g = std::getenv("CES_GUIDE"); g && *g) guided = std::string_view(g) != "0";
+        break;
+      }
     }
     update_near(true);
     update_dispatcher();
@@ -446,10 +465,64 @@ struct simulator::impl {
     v = omega = cmd_v = cmd_omega = 0; // the bumper stops the robot
   }
 
+  // ---- the operator of a guided run ----
+  // Table 1's scheduler and way-point rule on the true pose, with a proportional turn: at home
+  // it waits for the dispatcher's request, drives to each requested point and back home,
+  // pausing a few seconds at each point, and stops for anyone close ahead.
+  void guide() {
+    const auto& R = w.robot;
+    const double t = now();
+    if (guide_goals.empty()) {
+      cmd_v = cmd_omega = 0;
+      // The first minutes are a gesture session: the robot stays home and the dispatcher's
+      // requests come and go in front of the camera (the paper's "few minutes worth of data").
+      if (t < guide_gesture_session) return;
+      if (at_home() && ph == phase::request) {
+        // Let the camera see the request for a few seconds, then go.
+        if (guide_pause_until < t - 60) guide_pause_until = t + 5.0;
+        if (t < guide_pause_until) return;
+        for (int p : locations(cls)) guide_goals.push_back(p == 0 ? w.a : w.b);
+        guide_goals.push_back({w.home.x, w.home.y});
+        guide_active = 0;
+        guide_pause_until = -inf;
+      }
+      return;
+    }
+    if (t < guide_pause_until) {
+      // At a delivery point the operator turns the robot once around, so that the sonar is seen
+      // from every heading (the paper's "randomly rotating robot" of its Figure 1).
+      cmd_v = 0;
+      cmd_omega = R.max_rot_vel;
+      return;
+    }
+    const vec2 goal = guide_goals[guide_active];
+    const bool home_next = guide_active + 1 == guide_goals.size();
+    const double dir = home_next ? -1.0 : 1.0;
+    if (dir * (pose.y - goal.y) > 0) {
+      cmd_v = cmd_omega = 0;
+      if (++guide_active == guide_goals.size()) {
+        guide_goals.clear();
+      } else {
+        guide_pause_until = t + 2 * pi / R.max_rot_vel + 2.0;
+      }
+      return;
+    }
+    const double diff = wrap_pi(std::atan2(goal.y - pose.y, goal.x - pose.x) - pose.theta);
+    cmd_omega = std::clamp(1.5 * diff, -R.max_rot_vel, R.max_rot_vel);
+    cmd_v = std::fabs(diff) < 0.4 ? R.max_trans_vel : 0.0;
+    const vec2 ahead{std::cos(pose.theta), std::sin(pose.theta)};
+    for (const person_state& q : people) {
+      const vec2 d{q.x - pose.x, q.y - pose.y};
+      const double along = dot(d, ahead), across = std::fabs(cross(ahead, d));
+      if (along > 0 && along < R.radius + q.radius + 0.6 && across < R.radius + q.radius + 0.1) cmd_v = 0;
+    }
+  }
+
   // ---- one physics tick ----
   void step() {
     const double dt = w.timing.tick;
     const auto& R = w.robot;
+    if (guided) guide();
     v += std::clamp(cmd_v - v, -R.max_trans_acc * dt, R.max_trans_acc * dt);
     omega += std::clamp(cmd_omega - omega, -R.max_rot_acc * dt, R.max_rot_acc * dt);
     const double dth = omega * dt;
@@ -848,8 +921,15 @@ void simulator::set_velocity(double trans_cm_s, double rot_rad_s) {
   m.idle_call();
   if (!std::isfinite(trans_cm_s) || !std::isfinite(rot_rad_s))
     throw error(fmt::format("SETVEL({}, {}): velocities must be finite", trans_cm_s, rot_rad_s));
-  m.cmd_v = std::clamp(trans_cm_s / 100, -m.w.robot.max_trans_vel, m.w.robot.max_trans_vel);
-  m.cmd_omega = std::clamp(rot_rad_s, -m.w.robot.max_rot_vel, m.w.robot.max_rot_vel);
+  const double v = std::clamp(trans_cm_s / 100, -m.w.robot.max_trans_vel, m.w.robot.max_trans_vel);
+  const double omega = std::clamp(rot_rad_s, -m.w.robot.max_rot_vel, m.w.robot.max_rot_vel);
+  if (m.guided) { // the operator drives: the program's command is recorded, not executed
+    m.prog_v = v;
+    m.prog_omega = omega;
+    return;
+  }
+  m.cmd_v = v;
+  m.cmd_omega = omega;
 }
 
 void simulator::horn() {
