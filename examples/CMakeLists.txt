@@ -7,3 +7,8 @@ target_link_libraries(paper_examples PRIVATE ces::runtime)
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ces/CMakeLists.txt")
   add_subdirectory(ces)
 endif()
+
+# The paper's Table 1, the mail-delivery robot (docs/mail-robot.md).
+if(TARGET cesc)
+  add_ces_executable(mail mail.ces)
+endif()

@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libfmt-dev                  # runtime
   catch2 libbenchmark-dev                   # tests and benchmarks
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
-  python3 python3-numpy gnuplot-nox         # numpy peer benchmark, figures
+  python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
 )
 missing=()
 for p in "${packages[@]}"; do
