@@ -6,6 +6,7 @@ export DEBIAN_FRONTEND=noninteractive
 packages=(
   cmake ninja-build g++ git
   clang-14 libclang-14-dev llvm-14-dev      # cesc: Clang 14 libtooling
+  libclang-rt-14-dev                        # libFuzzer and sanitizer runtimes (fuzz, asan presets)
   libeigen3-dev libfmt-dev                  # runtime
   catch2 libbenchmark-dev                   # tests and benchmarks
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports

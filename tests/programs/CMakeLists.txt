@@ -23,3 +23,10 @@ add_test(NAME "learning program: spec_learning learns both tasks with default se
          COMMAND ces_spec_learning)
 set_tests_properties("learning program: spec_learning learns both tasks with default settings"
                      PROPERTIES TIMEOUT 600) # the exit status says whether both were learned
+
+# The paper's Table 1 (examples/mail.ces, docs/mail-robot.md) through the program lifecycle.
+if(TARGET mail)
+  add_test(NAME "robot program: Table 1 mail robot trains, saves, reloads and runs"
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:mail> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_lifecycle.cmake)
+endif()
