@@ -1,41 +1,94 @@
 #!/usr/bin/env python3
-"""Print <case>_ces / <case>_baseline time ratios from Google Benchmark JSON output.
+"""Print one table of time ratios from Google Benchmark JSON output (and the numpy peer's).
 
-Usage: build/bench/ces_bench --benchmark_format=json | scripts/bench-ratios.py
+Usage:
+  build/bench/ces_bench --benchmark_format=json | scripts/bench-ratios.py
+  scripts/bench-ratios.py ces.json numpy.json        (any number of JSON files)
+
+Pairs: <case>_ces with <case>_baseline (the hand-written C++) and with <case>_numpy
+(bench/numpy_peer.py), each optionally with the same /argument suffix. With
+--benchmark_repetitions the median of the repetitions is used (Google Benchmark's "median"
+aggregate when present, else the median of the iteration rows). Also prints the growth exponent
+k of time ~ N^k between the smallest and largest N of every case run at several N.
 """
 import json
+import math
+import statistics
 import sys
 
-data = json.load(sys.stdin)
-times = {}
-for b in data["benchmarks"]:
-    if b.get("run_type", "iteration") != "iteration":
-        continue
-    times[b["name"]] = (b["real_time"], b["time_unit"])
 
-print(f"{'case':<32} {'ces':>12} {'baseline':>12} {'ratio':>7}")
-for name, (t, unit) in sorted(times.items()):
-    # Pairs: <case>_ces and <case>_baseline, optionally with the same /argument suffix.
-    case, _, arg = name.partition("/")
-    if not case.endswith("_ces"):
-        continue
-    base_name = case[: -len("_ces")] + "_baseline" + ("/" + arg if arg else "")
-    base = times.get(base_name)
-    if base is None:
-        continue
-    label = case[: -len("_ces")] + ("/" + arg if arg else "")
-    print(f"{label:<32} {t:>10.3f}{unit:>2} {base[0]:>10.3f}{base[1]:>2} {t / base[0]:>7.2f}")
+def load(streams):
+    rows = {}    # name -> list of (time, unit) iteration rows
+    medians = {}  # name -> (time, unit) from the "median" aggregate
+    for f in streams:
+        data = json.load(f)
+        for b in data["benchmarks"]:
+            if b.get("error_occurred"):
+                continue
+            if b.get("run_type", "iteration") == "aggregate":
+                if b.get("aggregate_name") == "median":
+                    medians[b["run_name"]] = (b["real_time"], b["time_unit"])
+                continue
+            rows.setdefault(b.get("run_name", b["name"]), []).append((b["real_time"], b["time_unit"]))
+    times = {}
+    for name, r in rows.items():
+        times[name] = (statistics.median(t for t, _ in r), r[0][1])
+    times.update(medians)
+    return times
 
-# Growth of the unpaired scaling benchmarks: the exponent of time ~ N^k between the smallest
-# and the largest N.
-import math
-growth = {}
-for name, (t, unit) in times.items():
-    case, _, arg = name.partition("/")
-    if case.endswith("_growth") and arg.isdigit():
-        growth.setdefault(case, []).append((int(arg), t))
-for case, points in sorted(growth.items()):
-    points.sort()
-    (n0, t0), (n1, t1) = points[0], points[-1]
-    k = math.log(t1 / t0) / math.log(n1 / n0)
-    print(f"{case}: N {n0} -> {n1}, time x{t1 / t0:.1f}, exponent {k:.2f}")
+
+SCALE = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+
+
+def seconds(tu):
+    return tu[0] * SCALE[tu[1]]
+
+
+def fmt_time(tu):
+    return "" if tu is None else f"{tu[0]:.3f} {tu[1]}"
+
+
+def main():
+    streams = [open(p) for p in sys.argv[1:]] or [sys.stdin]
+    times = load(streams)
+
+    head = f"{'case':<28} {'ces':>13} {'baseline':>13} {'numpy':>13} {'ces/base':>9} {'ces/numpy':>9}"
+    print(head)
+    print("-" * len(head))
+    for name in sorted(times):
+        case, _, arg = name.partition("/")
+        if not case.endswith("_ces"):
+            continue
+        stem = case[: -len("_ces")]
+        suffix = "/" + arg if arg else ""
+        t = times[name]
+        base = times.get(stem + "_baseline" + suffix)
+        peer = times.get(stem + "_numpy" + suffix)
+        if base is None and peer is None:
+            continue
+        r1 = f"{seconds(t) / seconds(base):.2f}" if base else ""
+        r2 = f"{seconds(t) / seconds(peer):.2f}" if peer else ""
+        print(f"{stem + suffix:<28} {fmt_time(t):>13} {fmt_time(base):>13} {fmt_time(peer):>13} "
+              f"{r1:>9} {r2:>9}")
+
+    # Growth: time ~ N^k between the smallest and the largest N of cases run at several N.
+    growth = {}
+    for name, tu in times.items():
+        case, _, arg = name.partition("/")
+        if arg.isdigit():
+            growth.setdefault(case, []).append((int(arg), seconds(tu)))
+    lines = []
+    for case, points in sorted(growth.items()):
+        if len(points) < 2:
+            continue
+        points.sort()
+        (n0, t0), (n1, t1) = points[0], points[-1]
+        k = math.log(t1 / t0) / math.log(n1 / n0)
+        lines.append(f"{case}: N {n0} -> {n1}, time x{t1 / t0:.1f}, exponent {k:.2f}")
+    if lines:
+        print()
+        print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
