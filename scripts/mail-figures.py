@@ -44,7 +44,15 @@ def orientation_panel(ax, rows, title, window=600.0):
     ax.plot(t, est, ".", ms=2, color="0.45", label="estimate (each cycle)")
     ax.fill_between(t, [v - 0.1 for v in smooth(est, 9)], [v + 0.1 for v in smooth(est, 9)],
                     color="0.8", label="smoothed estimate ± 0.1 rad")
-    ax.plot(t, true, "-", lw=1.2, color="k", label="true orientation")
+    # alpha lives on [0, pi): break the true line where it wraps instead of drawing the jump.
+    tt, tv = [], []
+    for i, (a, b) in enumerate(zip(t, true)):
+        if i and abs(b - true[i - 1]) > math.pi / 2:
+            tt.append(a)
+            tv.append(float("nan"))
+        tt.append(a)
+        tv.append(b)
+    ax.plot(tt, tv, "-", lw=1.2, color="k", label="true orientation")
     ax.set_ylim(0, math.pi)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("wall orientation alpha (rad)")
