@@ -187,22 +187,7 @@ scores_ptr add_weighted_scores(const scores_ptr& s, std::size_t n, const scores_
     while (j + 1 < per_row && acc <= u * total) acc += ri[++j];
     chosen[i] = cols[i * per_row + j];
   }
-  auto extra = std::make_shared<sample_scores>();
-  extra->n = n;
-  extra->parts.reserve(t->parts.size());
-  for (const score_part& p : t->parts) {
-    score_part q;
-    q.rec = p.rec;
-    q.k = p.k;
-    q.table = p.table;
-    q.table_row = p.table_row;
-    q.scale = p.scale;
-    q.age = p.age;
-    q.pick.resize(n);
-    for (std::size_t i = 0; i < n; ++i) q.pick[i] = p.pick[chosen[i]];
-    extra->parts.push_back(std::move(q));
-  }
-  return add_scores(s, extra);
+  return add_scores(s, gather_scores(t, chosen));
 }
 
 void accumulate_gradient(const scores_ptr& s, const std::vector<double>& g) {
