@@ -9,8 +9,31 @@
 #include <cstddef>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 namespace ces_test {
+
+// Central finite differences of loss() in every parameter of net (training mode off while it runs, back on after, so the
+// loss is evaluated without bookkeeping).
+template <class Net, class Loss>
+std::vector<double> finite_differences(Net& net, Loss&& loss) {
+  ces::set_training(false);
+  auto params = net.model().parameters();
+  std::vector<double> fd(params.size());
+  const double h = 1e-6;
+  for (std::size_t j = 0; j < params.size(); ++j) {
+    const double keep = params[j];
+    params[j] = keep + h;
+    const double up = loss();
+    params[j] = keep - h;
+    const double down = loss();
+    params[j] = keep;
+    fd[j] = (up - down) / (2 * h);
+  }
+  ces::set_training(true);
+  return fd;
+}
+
 
 // Sets the sample count (and seeds the engine) for one test, restoring both afterwards.
 class sampling {

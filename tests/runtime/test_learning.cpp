@@ -31,25 +31,7 @@ std::vector<double> machinery_gradient(Net& net, const prob<int>& x, int target)
   return grad;
 }
 
-// Central finite differences of loss() in every parameter of net.
-template <class Net, class Loss>
-std::vector<double> finite_differences(Net& net, Loss&& loss) {
-  ces::set_training(false);
-  auto params = net.model().parameters();
-  std::vector<double> fd(params.size());
-  const double h = 1e-6;
-  for (std::size_t j = 0; j < params.size(); ++j) {
-    const double keep = params[j];
-    params[j] = keep + h;
-    const double up = loss();
-    params[j] = keep - h;
-    const double down = loss();
-    params[j] = keep;
-    fd[j] = (up - down) / (2 * h);
-  }
-  ces::set_training(true);
-  return fd;
-}
+using ces_test::finite_differences;
 
 void require_close(const std::vector<double>& a, const std::vector<double>& b) {
   REQUIRE(a.size() == b.size());
