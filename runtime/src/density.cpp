@@ -6,10 +6,12 @@
 #include <ces/observe.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <tuple>
 
 namespace ces::detail {
 namespace {
@@ -23,36 +25,122 @@ struct weighted_stats {
   double mean = 0.0, sd = 0.0, iqr = 0.0, n_eff = 1.0, min = 0.0, max = 0.0;
 };
 
-weighted_stats stats_of(const std::vector<double>& v, const std::vector<double>& w) {
+// The smallest value whose cumulative weight, in ascending order of value, reaches `target`:
+// quickselect on (value, weight) pairs (reordered in place), O(n) expected instead of a sort.
+double weighted_quantile(std::vector<std::pair<double, double>>& vw, double target) {
+  std::size_t lo = 0, hi = vw.size();
+  double below = 0.0; // weight of everything before lo
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    std::nth_element(vw.begin() + std::ptrdiff_t(lo), vw.begin() + std::ptrdiff_t(mid),
+                     vw.begin() + std::ptrdiff_t(hi));
+    double left = 0.0;
+    for (std::size_t i = lo; i < mid; ++i) left += vw[i].second;
+    if (below + left >= target) {
+      hi = mid;
+    } else if (below + left + vw[mid].second >= target || mid + 1 == hi) {
+      return vw[mid].first;
+    } else {
+      below += left + vw[mid].second;
+      lo = mid + 1;
+    }
+  }
+  return vw[lo].first;
+}
+
+// Weighted quantiles without sorting every sample: the samples are counted into equal bins over
+// [min, max] (the bin index is monotone in the value, so the sorted order is the bins' order),
+// the bin where the cumulative weight reaches each target is found from the bins' sums, and
+// only that bin's samples are selected exactly. The result is what a full sort would give.
+// w null: every sample weighs 1 (and the targets are counts).
+template <std::size_t K>
+std::array<double, K> quantiles(const double* v, const double* w, std::size_t n, double mn,
+                                double mx, const std::array<double, K>& target) {
+  std::array<double, K> q;
+  if (!(mx > mn)) {
+    q.fill(mn);
+    return q;
+  }
+  const std::size_t bins = std::clamp<std::size_t>(n / 16, 1, 4096);
+  const double scale = static_cast<double>(bins) / (mx - mn);
+  auto bin_of = [&](double x) {
+    const double p = (x - mn) * scale;
+    return p >= static_cast<double>(bins - 1) ? bins - 1 : static_cast<std::size_t>(p);
+  };
+  std::vector<double> mass(bins, 0.0);
+  for (std::size_t i = 0; i < n; ++i) mass[bin_of(v[i])] += w ? w[i] : 1.0;
+  std::array<std::size_t, K> at;
+  std::array<double, K> before;
+  for (std::size_t k = 0; k < K; ++k) {
+    double cum = 0.0;
+    std::size_t b = 0, last = 0;
+    for (; b < bins; ++b) {
+      if (mass[b] > 0.0) last = b;
+      if (cum + mass[b] >= target[k] && mass[b] > 0.0) break;
+      cum += mass[b];
+    }
+    if (b == bins) { // the target exceeds the total by rounding: the largest sample
+      b = last;
+      cum -= mass[b];
+    }
+    at[k] = b;
+    before[k] = cum;
+  }
+  std::array<std::vector<std::pair<double, double>>, K> members;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t b = bin_of(v[i]);
+    for (std::size_t k = 0; k < K; ++k)
+      if (b == at[k]) members[k].push_back({v[i], w ? w[i] : 1.0});
+  }
+  for (std::size_t k = 0; k < K; ++k) q[k] = weighted_quantile(members[k], target[k] - before[k]);
+  return q;
+}
+
+// The smallest and largest value. A function of its own: inlined into stats_of, GCC 12 packed the
+// two into one vector kept on the stack, a store and a load per sample.
+[[gnu::noinline]] std::pair<double, double> extremes(const double* v, std::size_t n) {
+  double mn = v[0], mx = v[0];
+  for (std::size_t i = 1; i < n; ++i) {
+    mn = std::min(mn, v[i]);
+    mx = std::max(mx, v[i]);
+  }
+  return {mn, mx};
+}
+
+// Mean, sd, effective size and extremes in sample order; the quartiles by selection. w is
+// normalised (null: all equal).
+weighted_stats stats_of(const double* v, const double* w, std::size_t n) {
   weighted_stats s;
+  std::tie(s.min, s.max) = extremes(v, n);
+  double sum = 0.0;
+  if (!w) {
+    for (std::size_t i = 0; i < n; ++i) sum += v[i];
+    s.mean = sum / static_cast<double>(n);
+    double var = 0.0;
+    for (std::size_t i = 0; i < n; ++i) var += (v[i] - s.mean) * (v[i] - s.mean);
+    s.sd = std::sqrt(std::max(0.0, var / static_cast<double>(n)));
+    s.n_eff = static_cast<double>(n);
+    // Quartile p is the sample at sorted position ceil(p n) - 1, the first whose count
+    // reaches ceil(p n).
+    const double nd = static_cast<double>(n);
+    const auto q = quantiles<2>(v, nullptr, n, s.min, s.max,
+                                {std::max(1.0, std::ceil(0.25 * nd)), std::max(1.0, std::ceil(0.75 * nd))});
+    s.iqr = q[1] - q[0];
+    return s;
+  }
   double sw = 0.0, sw2 = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    s.mean += w[i] * v[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    sum += w[i] * v[i];
     sw += w[i];
     sw2 += w[i] * w[i];
   }
-  s.mean /= sw;
+  s.mean = sum / sw;
   double var = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i) var += w[i] * (v[i] - s.mean) * (v[i] - s.mean);
+  for (std::size_t i = 0; i < n; ++i) var += w[i] * (v[i] - s.mean) * (v[i] - s.mean);
   s.sd = std::sqrt(std::max(0.0, var / sw));
   s.n_eff = sw * sw / sw2;
-  // v is sorted: weighted quartiles.
-  double cum = 0.0, q1 = v.front(), q3 = v.back();
-  bool have_q1 = false;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    cum += w[i] / sw;
-    if (!have_q1 && cum >= 0.25) {
-      q1 = v[i];
-      have_q1 = true;
-    }
-    if (cum >= 0.75) {
-      q3 = v[i];
-      break;
-    }
-  }
-  s.iqr = q3 - q1;
-  s.min = v.front();
-  s.max = v.back();
+  const auto q = quantiles<2>(v, w, n, s.min, s.max, {0.25 * sw, 0.75 * sw});
+  s.iqr = q[1] - q[0];
   return s;
 }
 
@@ -78,26 +166,23 @@ double log_sum_exp(const std::vector<double>& v) {
 
 kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   if (n == 0) throw error("a density estimate of an empty set of samples");
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
-  std::vector<double> v(n), w(n);
-  double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] = values[order[i]];
-    w[i] = weights ? weights[order[i]] : 1.0;
-    total += w[i];
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw error("a density estimate of more samples than the runtime can index");
+  values_.assign(values, values + n);
+  if (weights) {
+    w_.assign(weights, weights + n);
+    double total = 0.0;
+    for (double x : w_) total += x;
+    for (double& x : w_) x /= total;
   }
-  for (double& x : w) x /= total;
-  const weighted_stats s = stats_of(v, w);
+  log_w_equal_ = std::log(1.0 / static_cast<double>(n));
+  const double* w = w_.empty() ? nullptr : w_.data();
+  const weighted_stats s = stats_of(values, w, n);
   h_ = silverman(s);
 
-  centres_ = v;
-  order_.assign(order.begin(), order.end());
-  log_w_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) log_w_[i] = w[i] > 0.0 ? std::log(w[i]) : neg_inf;
-
   // Binned estimate on [min - 8h, max + 8h].
+  min_ = s.min;
+  max_ = s.max;
   lo_ = s.min - 8.0 * h_;
   hi_ = s.max + 8.0 * h_;
   delta_ = h_ / 4.0;
@@ -106,13 +191,18 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
     g = max_grid;
     delta_ = (hi_ - lo_) / static_cast<double>(g - 1);
   }
+  grid_.assign(g, 0.0); // sized first: cell_of() reads it
   std::vector<double> bins(g, 0.0);
+  counts_.assign(g, 0);
+  const double equal = 1.0 / static_cast<double>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double pos = (v[i] - lo_) / delta_;
-    std::size_t b = std::min(g - 2, static_cast<std::size_t>(pos));
+    const double pos = (values[i] - lo_) / delta_;
+    std::size_t b = std::min(g - 2, static_cast<std::size_t>(pos)); // = cell_of(values[i])
+    ++counts_[b];
     const double f = std::clamp(pos - static_cast<double>(b), 0.0, 1.0);
-    bins[b] += w[i] * (1.0 - f);
-    bins[b + 1] += w[i] * f;
+    const double wi = w ? w[i] : equal;
+    bins[b] += wi * (1.0 - f);
+    bins[b + 1] += wi * f;
   }
   const std::size_t taps = std::min(g - 1, static_cast<std::size_t>(std::ceil(7.0 * h_ / delta_)));
   std::vector<double> kernel(taps + 1);
@@ -121,7 +211,6 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
     const double z = static_cast<double>(l) * delta_ / h_;
     kernel[l] = norm * std::exp(-0.5 * z * z);
   }
-  grid_.assign(g, 0.0);
   for (std::size_t b = 0; b < g; ++b) {
     if (bins[b] == 0.0) continue;
     const std::size_t a0 = b >= taps ? b - taps : 0;
@@ -131,22 +220,136 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   peak_ = *std::max_element(grid_.begin(), grid_.end());
 }
 
-double kde1d::log_density_exact(double x) const {
-  const std::size_t n = centres_.size();
-  const std::size_t pos = static_cast<std::size_t>(
-      std::lower_bound(centres_.begin(), centres_.end(), x) - centres_.begin());
-  const std::size_t a = pos > exact_window / 2 ? pos - exact_window / 2 : 0;
-  const std::size_t b = std::min(n, a + exact_window);
-  std::vector<double> terms;
-  terms.reserve(b - a);
-  for (std::size_t i = a; i < b; ++i) {
-    const double z = (x - centres_[i]) / h_;
-    terms.push_back(log_w_[i] - 0.5 * z * z);
+// The binning cell of x (the same arithmetic as the constructor's, so that it is monotone in x
+// and agrees with the cell every sample was put in); x below lo_ is cell 0.
+std::size_t kde1d::cell_of(double x) const {
+  if (!(x > lo_)) return 0;
+  const double pos = (x - lo_) / delta_;
+  const std::size_t last = grid_.size() - 2;
+  return pos >= static_cast<double>(last) ? last : std::min(last, static_cast<std::size_t>(pos));
+}
+
+void kde1d::build_cells() const {
+  std::call_once(cells_once_, [this] {
+    const std::size_t n = values_.size(), g = grid_.size();
+    cell_start_.assign(g + 1, 0);
+    for (std::size_t c = 0; c < g; ++c) cell_start_[c + 1] = cell_start_[c] + counts_[c];
+    std::vector<std::uint32_t> next(cell_start_.begin(), cell_start_.end() - 1);
+    cell_index_.resize(n);
+    cell_value_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t at = next[cell_of(values_[i])]++;
+      cell_index_[at] = static_cast<std::uint32_t>(i);
+      cell_value_[at] = values_[i];
+    }
+  });
+}
+
+void kde1d::build_extremes() const {
+  std::call_once(extremes_once_, [this] {
+    // The cells holding the 32 smallest and the 16 largest samples, from the counts; one pass
+    // collects the samples up to a threshold one cell wider (a superset still holds the
+    // nearest, and comparing values is cheaper than computing every sample's cell), then the
+    // nearest are kept.
+    const std::size_t n = values_.size(), g = grid_.size();
+    const std::size_t m_lo = std::min(n, exact_window), m_hi = std::min(n, exact_window / 2);
+    std::size_t c_lo = 0, seen = counts_[0];
+    while (seen < m_lo) seen += counts_[++c_lo];
+    std::size_t c_hi = g - 1;
+    seen = counts_[c_hi];
+    while (seen < m_hi) seen += counts_[--c_hi];
+    const double t_lo = lo_ + static_cast<double>(c_lo + 2) * delta_;
+    const double t_hi = lo_ + (static_cast<double>(c_hi) - 1.0) * delta_;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (values_[i] <= t_lo) below_all_.push_back({values_[i], static_cast<std::uint32_t>(i)});
+      if (values_[i] >= t_hi) above_all_.push_back({values_[i], static_cast<std::uint32_t>(i)});
+    }
+    std::sort(below_all_.begin(), below_all_.end());
+    below_all_.resize(m_lo);
+    std::sort(above_all_.begin(), above_all_.end());
+    above_all_.erase(above_all_.begin(), above_all_.end() - std::ptrdiff_t(m_hi));
+  });
+}
+
+void kde1d::build_sorted() const {
+  build_cells();
+  std::call_once(sorted_once_, [this] {
+    // The cells are in order already: sorting within each is all that is left.
+    const std::size_t n = values_.size();
+    std::vector<std::pair<double, std::uint32_t>> vi(n);
+    for (std::size_t i = 0; i < n; ++i) vi[i] = {cell_value_[i], cell_index_[i]};
+    for (std::size_t c = 0; c + 1 < cell_start_.size(); ++c)
+      if (cell_start_[c + 1] - cell_start_[c] > 1)
+        std::sort(vi.begin() + cell_start_[c], vi.begin() + cell_start_[c + 1]);
+    centres_.resize(n);
+    log_w_.resize(n);
+    order_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      centres_[i] = vi[i].first;
+      order_[i] = vi[i].second;
+      log_w_[i] = log_weight(vi[i].second); // log(0) = -inf: a zero weight adds nothing
+    }
+  });
+}
+
+// log of sum_i w_i N(x; c_i, h) over the m centres c (value, original index).
+double kde1d::exact_terms(double x, const std::pair<double, std::uint32_t>* c, std::size_t m) const {
+  double terms[exact_window];
+  double top = neg_inf;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double z = (x - c[j].first) / h_;
+    terms[j] = log_weight(c[j].second) - 0.5 * z * z;
+    top = std::max(top, terms[j]);
   }
-  return log_sum_exp(terms) - std::log(h_) - log_sqrt_2pi;
+  if (top == neg_inf) return neg_inf;
+  // Terms below e^-50 of the largest cannot change the sum (32 of them stay under its rounding).
+  double sum = 0.0;
+  for (std::size_t j = 0; j < m; ++j)
+    if (terms[j] - top > -50.0) sum += std::exp(terms[j] - top);
+  return top + std::log(sum) - std::log(h_) - log_sqrt_2pi;
+}
+
+double kde1d::log_density_exact(double x) const {
+  // The centres of the sorted window [pos - 16, pos + 16) (clipped at the ends), pos being the
+  // number of centres below x.
+  build_extremes();
+  if (!(x > min_)) return exact_terms(x, below_all_.data(), below_all_.size());
+  if (x > max_) return exact_terms(x, above_all_.data(), above_all_.size());
+  build_cells();
+  // Between the extremes (a gap between clusters): pos from the cells, since every sample of
+  // a cell below x's cell is below x and every one of a cell above is above it.
+  const std::size_t n = values_.size();
+  const std::size_t c = cell_of(x);
+  const std::size_t g = grid_.size();
+  thread_local std::vector<std::pair<double, std::uint32_t>> lower, upper;
+  lower.clear();
+  upper.clear();
+  for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k)
+    (cell_value_[k] < x ? lower : upper).push_back({cell_value_[k], cell_index_[k]});
+  const std::size_t pos = cell_start_[c] + lower.size();
+  const std::size_t below = std::min(pos, exact_window / 2);
+  const std::size_t above = std::min(n, pos - below + exact_window) - pos;
+  // Whole cells further out until each side has enough; then keep the nearest.
+  for (std::size_t d = c; lower.size() < below && d-- > 0;)
+    for (std::uint32_t k = cell_start_[d]; k < cell_start_[d + 1]; ++k)
+      lower.push_back({cell_value_[k], cell_index_[k]});
+  for (std::size_t u = c + 1; upper.size() < above && u < g; ++u)
+    for (std::uint32_t k = cell_start_[u]; k < cell_start_[u + 1]; ++k)
+      upper.push_back({cell_value_[k], cell_index_[k]});
+  if (lower.size() > below) {
+    std::nth_element(lower.begin(), lower.end() - std::ptrdiff_t(below), lower.end());
+    lower.erase(lower.begin(), lower.end() - std::ptrdiff_t(below));
+  }
+  if (upper.size() > above) {
+    std::nth_element(upper.begin(), upper.begin() + std::ptrdiff_t(above), upper.end());
+    upper.resize(above);
+  }
+  lower.insert(lower.end(), upper.begin(), upper.end());
+  return exact_terms(x, lower.data(), lower.size());
 }
 
 void kde1d::responsibilities(double x, std::uint32_t* cols, double* r) const {
+  build_sorted();
   const std::size_t n = centres_.size();
   const std::size_t m = window_size();
   const std::size_t pos = static_cast<std::size_t>(
@@ -177,6 +380,50 @@ double kde1d::log_density(double x) const {
     if (d > 1e-8 * peak_) return std::log(d);
   }
   return log_density_exact(x);
+}
+
+void kde1d::log_density(const double* x, std::size_t n, double* out) const {
+  for (std::size_t i = 0; i < n; ++i) out[i] = log_density(x[i]);
+}
+
+double kde1d::relative_density(const double* x, std::size_t n, double* out) const {
+  // Binned densities where they serve, log densities of the rest kept aside.
+  std::vector<std::uint32_t> tail;
+  std::vector<double> tail_log;
+  const double floor = 1e-8 * peak_;
+  const std::size_t last = grid_.size() - 2;
+  double dmax = 0.0, lmax = neg_inf;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = x[i];
+    if (xi > lo_ && xi < hi_) {
+      const double pos = (xi - lo_) / delta_;
+      const std::size_t b = std::min(last, static_cast<std::size_t>(pos));
+      const double f = pos - static_cast<double>(b);
+      const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;
+      if (d > floor) {
+        out[i] = d;
+        dmax = std::max(dmax, d);
+        continue;
+      }
+    }
+    out[i] = 0.0;
+    const double l = std::isnan(xi) ? neg_inf : log_density_exact(xi);
+    tail.push_back(static_cast<std::uint32_t>(i));
+    tail_log.push_back(l);
+    lmax = std::max(lmax, l);
+  }
+  const double ld = dmax > 0.0 ? std::log(dmax) : neg_inf;
+  const double top = std::max(ld, lmax);
+  if (top == neg_inf) return neg_inf;
+  if (top == ld) {
+    const double inv = 1.0 / dmax;
+    for (std::size_t i = 0; i < n; ++i) out[i] *= inv;
+  } else { // a tail density is the largest (all are tiny): every one through log space
+    for (std::size_t i = 0; i < n; ++i)
+      if (out[i] > 0.0) out[i] = std::exp(std::log(out[i]) - top);
+  }
+  for (std::size_t j = 0; j < tail.size(); ++j) out[tail[j]] = std::exp(tail_log[j] - top);
+  return top;
 }
 
 kde_nd::kde_nd(const std::vector<std::vector<double>>& values, const double* weights) {

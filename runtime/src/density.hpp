@@ -7,6 +7,14 @@
 // (far tails, gaps between clusters) it is evaluated exactly, in log space, from the nearest
 // 32 kernel centres, so log densities never underflow to -inf: Bayes updates of poorly
 // overlapping distributions stay well defined.
+// Nothing is sorted up front (a sort made the estimate O(N log N) and was most of multiply's
+// time): the quartiles come from a histogram and a selection in the one bin that holds each; the
+// exact window of a point below or above every sample (most tail queries) is the 32 smallest or
+// 16 largest samples, found once from the cells' counts; a point in a gap between samples finds
+// its window in the samples bucketed by cell (a counting sort, built on the first such query);
+// only the responsibilities of learning, which need every centre in order, sort (within the
+// cells, on their first call). The lazy parts are built under std::call_once, so concurrent
+// evaluations are safe.
 //
 // kde_nd is the same for vectors: a product Gaussian kernel (Scott's bandwidth per dimension)
 // over at most 256 centres (a stratified subset of the samples when there are more), evaluated
@@ -19,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <vector>
 
 namespace ces::detail {
@@ -28,21 +37,46 @@ public:
   // weights null: all equal.
   kde1d(const double* values, const double* weights, std::size_t n);
   double log_density(double x) const;
+  // out[i] = log_density(x[i]).
+  void log_density(const double* x, std::size_t n, double* out) const;
+  // out[i] = density(x[i]) / exp(L), L = the largest log density among the x (returned; -inf
+  // when every density is 0): Bayes-update weights without a log and an exp per point where the
+  // binned density serves (the exact tails still go through log space).
+  double relative_density(const double* x, std::size_t n, double* out) const;
   // The kernel responsibilities at x of the `window` nearest centres: cols receive the centres'
   // indices in the original sample order, r their normalised shares.
   void responsibilities(double x, std::uint32_t* cols, double* r) const;
   static constexpr std::size_t window = 32;
-  std::size_t window_size() const { return std::min(window, centres_.size()); }
+  std::size_t window_size() const { return std::min(window, values_.size()); }
   double bandwidth() const { return h_; }
   double lower() const { return lo_; }
   double upper() const { return hi_; }
 
 private:
   double log_density_exact(double x) const;
-  double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, peak_ = 0.0;
+  double log_weight(std::uint32_t i) const { return w_.empty() ? log_w_equal_ : std::log(w_[i]); }
+  std::size_t cell_of(double x) const;
+  double exact_terms(double x, const std::pair<double, std::uint32_t>* c, std::size_t m) const;
+  void build_cells() const;
+  void build_extremes() const;
+  void build_sorted() const;
+  double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, peak_ = 0.0, min_ = 0.0, max_ = 0.0;
   std::vector<double> grid_;
-  std::vector<double> centres_, log_w_;  // sorted by centre
-  std::vector<std::uint32_t> order_;     // sorted position -> original index
+  std::vector<double> values_, w_; // original order; w_ normalised, empty when all are equal
+  double log_w_equal_ = 0.0;
+  std::vector<std::uint32_t> counts_; // samples per grid cell
+  // Lazy: the samples bucketed by grid cell (cell c holds cell_start_[c] .. cell_start_[c+1]).
+  mutable std::once_flag cells_once_;
+  mutable std::vector<std::uint32_t> cell_start_, cell_index_;
+  mutable std::vector<double> cell_value_;
+  // Lazy: the exact window of every x below all samples (the 32 smallest) and above all of them
+  // (the 16 largest), as (value, original index) in ascending order: most tail queries.
+  mutable std::once_flag extremes_once_;
+  mutable std::vector<std::pair<double, std::uint32_t>> below_all_, above_all_;
+  // Lazy: every centre sorted (responsibilities).
+  mutable std::once_flag sorted_once_;
+  mutable std::vector<double> centres_, log_w_; // sorted by centre
+  mutable std::vector<std::uint32_t> order_;    // sorted position -> original index
 };
 
 class kde_nd {

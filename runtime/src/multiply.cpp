@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 #include "density.hpp"
@@ -103,14 +104,21 @@ prob<double> grid_product(const prob<double>& x, const prob<double>& y,
 }
 
 // The score of a kernel density estimate of `of` at each of `points`: the responsibility-
-// weighted scores of its samples (learning-notes.md, multiply).
-scores_ptr kde_scores(const prob<double>& of, const std::vector<double>& points) {
+// weighted scores of its samples (learning-notes.md, multiply). k: of's estimate when the caller
+// has built it already.
+scores_ptr kde_scores(const prob<double>& of, const std::vector<double>& points,
+                      const kde1d* k = nullptr) {
   if (!of.scores() || of.density() || of.is_exact()) return nullptr;
-  const kde1d k(of.values().data(), of.weights().empty() ? nullptr : of.weights().data(), of.size());
-  const std::size_t m = k.window_size();
+  std::unique_ptr<kde1d> own;
+  if (!k) {
+    own = std::make_unique<kde1d>(of.values().data(),
+                                  of.weights().empty() ? nullptr : of.weights().data(), of.size());
+    k = own.get();
+  }
+  const std::size_t m = k->window_size();
   std::vector<std::uint32_t> cols(points.size() * m);
   std::vector<double> r(points.size() * m);
-  for (std::size_t i = 0; i < points.size(); ++i) k.responsibilities(points[i], &cols[i * m], &r[i * m]);
+  for (std::size_t i = 0; i < points.size(); ++i) k->responsibilities(points[i], &cols[i * m], &r[i * m]);
   return add_weighted_scores(nullptr, points.size(), of.scores(), cols, r, m);
 }
 
@@ -135,15 +143,33 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
   if (x.is_exact()) return atoms_by_density_scored(x, y);
   if (y.is_exact()) return atoms_by_density_scored(y, x);
-  const auto lqy = log_density_of(y);
-  std::vector<double> w;
-  if (reweight(x, y, lqy, w)) {
+  if (y.density()) {
+    const auto lqy = log_density_of(y);
+    std::vector<double> w;
+    if (reweight(x, y, lqy, w)) {
+      scores_ptr scores;
+      if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
+      return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
+    }
+    return grid_product(x, y, log_density_of(x), lqy);
+  }
+  // y is known by its samples only: its kernel density estimate, whose relative densities are
+  // the weights directly (no log and exp per sample where the binned estimate serves).
+  const std::size_t n = x.size();
+  const kde1d k(y.values().data(), y.weights().empty() ? nullptr : y.weights().data(), y.size());
+  std::vector<double> w(n);
+  bool ok = k.relative_density(x.values().data(), n, w.data()) > neg_inf;
+  if (ok && !x.weights().empty())
+    for (std::size_t i = 0; i < n; ++i) w[i] *= x.weights()[i];
+  ok = ok && normalize(w) &&
+       effective_sample_size(w, n) >= config().multiply_min_ess * static_cast<double>(n);
+  if (ok) {
     scores_ptr scores;
-    if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
+    if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values(), &k));
     return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
   }
   // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
-  return grid_product(x, y, log_density_of(x), lqy);
+  return grid_product(x, y, log_density_of(x), [&k](double v) { return k.log_density(v); });
 }
 
 prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
@@ -185,23 +211,32 @@ prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
 }
 
 namespace {
-// Drop the lowest-density eps of mass, then resample back to N.
-template <class T, class Density>
-void truncate_by_density(prob<T>& x, double eps, const Density& log_q) {
+// Drop the lowest-density eps of mass (lq: each sample's log density), then resample back to N.
+// Samples are dropped in ascending order of density while the dropped mass stays within eps
+// (never all of them); only the lowest ones need ordering, so a partial sort of a few more
+// than eps * n of them replaces a full sort, widened in the rare case that is not enough.
+template <class T>
+void truncate_by_density(prob<T>& x, double eps, const std::vector<double>& lq) {
   const std::size_t n = x.size();
-  std::vector<double> lq(n);
-  for (std::size_t i = 0; i < n; ++i) lq[i] = log_q(x.values()[i]);
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lq[a] < lq[b]; });
   std::vector<double> w(n);
   for (std::size_t i = 0; i < n; ++i) w[i] = x.weight(i);
-  double dropped = 0.0;
-  for (std::size_t r = 0; r + 1 < n; ++r) {
-    const std::size_t i = order[r];
-    if (dropped + w[i] > eps) break;
-    dropped += w[i];
-    w[i] = 0.0;
+  std::vector<std::pair<double, std::uint32_t>> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = {lq[i], static_cast<std::uint32_t>(i)};
+  std::size_t sorted = std::min(n, 2 * static_cast<std::size_t>(eps * static_cast<double>(n)) + 64);
+  for (;;) {
+    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(sorted), order.end());
+    double dropped = 0.0;
+    std::size_t r = 0;
+    for (; r + 1 < n && r < sorted; ++r) {
+      const std::size_t i = order[r].second;
+      if (dropped + w[i] > eps) break;
+      dropped += w[i];
+    }
+    if (r < sorted || sorted == n) {
+      for (std::size_t j = 0; j < r; ++j) w[order[j].second] = 0.0;
+      break;
+    }
+    sorted = std::min(n, 2 * sorted); // every ordered sample fitted: order more
   }
   const std::size_t count = sample_count();
   const auto idx = resample_indices(w.data(), n, count);
@@ -212,10 +247,23 @@ void truncate_by_density(prob<T>& x, double eps, const Density& log_q) {
 }
 } // namespace
 
-void truncate_sampled(prob<double>& x, double eps) { truncate_by_density(x, eps, log_density_of(x)); }
+void truncate_sampled(prob<double>& x, double eps) {
+  std::vector<double> lq(x.size());
+  if (!x.density() && !x.is_exact()) {
+    const kde1d k(x.values().data(), x.weights().empty() ? nullptr : x.weights().data(), x.size());
+    k.log_density(x.values().data(), x.size(), lq.data());
+  } else {
+    const auto log_q = log_density_of(x);
+    for (std::size_t i = 0; i < x.size(); ++i) lq[i] = log_q(x.values()[i]);
+  }
+  truncate_by_density(x, eps, lq);
+}
 
 void truncate_sampled(prob<std::vector<double>>& x, double eps) {
-  truncate_by_density(x, eps, log_density_of(x));
+  const auto log_q = log_density_of(x);
+  std::vector<double> lq(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) lq[i] = log_q(x.values()[i]);
+  truncate_by_density(x, eps, lq);
 }
 
 } // namespace ces::detail
