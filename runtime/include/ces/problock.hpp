@@ -84,6 +84,12 @@ prob<Out> from_body_samples(std::vector<Out> values, const std::vector<double>& 
   return prob<Out>::from_checked_samples(std::move(values), weights, {}, scores);
 }
 
+// Outputs whose result vector can serve as the body's slot: default-constructible (the vector is
+// sized first) and not bool (std::vector<bool> has no element references).
+template <class Out>
+inline constexpr bool in_place_output =
+    std::is_default_constructible_v<Out> && !std::is_same_v<Out, bool>;
+
 template <class In>
 using input_ref_t = decltype(input_slot<In>::ref(std::declval<typename input_slot<In>::type&>()));
 
@@ -162,9 +168,33 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
   } else {
     const sample_plan plan = plan_samples(table.descs);
     const std::size_t n = plan.evaluations;
-    (std::get<J>(results).reserve(n), ...);
-    for (std::size_t k = 0; k < n; ++k)
-      evaluate([&plan, k](int s) { return plan.sources[static_cast<std::size_t>(s)].at(k); });
+    auto index_of = [&plan](int s, std::size_t k) {
+      return plan.sources[static_cast<std::size_t>(s)].at(k);
+    };
+    if constexpr ((in_place_output<Out> && ...)) {
+      // Each output's result vector is its body slot: filled with the current draws first, then
+      // the body updates sample k in place. No push_back per sample (a capacity check and a
+      // call), and a body that assigns an output on every path compiles to a select instead of
+      // a data-dependent branch.
+      ((std::get<J>(results).resize(n)), ...);
+      (
+          [&] {
+            const auto& cur = std::get<J>(outs).values();
+            auto& res = std::get<J>(results);
+            for (std::size_t k = 0; k < n; ++k) res[k] = cur[index_of(out_src[J], k)];
+          }(),
+          ...);
+      for (std::size_t k = 0; k < n; ++k) {
+        (input_slot<std::remove_reference_t<In>>::fill(std::get<I>(slots), std::get<I>(ins),
+                                                       in_src[I] < 0 ? 0 : index_of(in_src[I], k)),
+         ...);
+        body(input_slot<std::remove_reference_t<In>>::ref(std::get<I>(slots))...,
+             std::get<J>(results)[k]...);
+      }
+    } else {
+      (std::get<J>(results).reserve(n), ...);
+      for (std::size_t k = 0; k < n; ++k) evaluate([&index_of, k](int s) { return index_of(s, k); });
+    }
     if (plan.weighted) {
       weights.resize(n);
       for (std::size_t k = 0; k < n; ++k) weights[k] = plan.weight_at(k);
