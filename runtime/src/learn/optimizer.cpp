@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace ces {
@@ -42,33 +43,49 @@ void optimizer::step(std::span<double> parameters, std::span<const double> gradi
     throw error("optimizer made for " + std::to_string(n) + " parameters was given " +
                 std::to_string(parameters.size()) + " parameters and a gradient of " +
                 std::to_string(gradient.size()));
-  // Norm without overflow: scale by the largest magnitude first.
+  // Locals, not members, in the loops: parameters may alias *this as far as the compiler knows,
+  // and it reloaded every member on every parameter.
+  const double* g = gradient.data();
+  double* p = parameters.data();
+  double* m = m_.data();
+  double* v = v_.data();
+  // Norm without overflow: scale by the largest magnitude first. Finiteness is a flag checked
+  // after the loop (a throw inside kept the loop from being vectorised).
   double amax = 0.0;
+  bool finite = true;
   for (std::size_t k = 0; k < n; ++k) {
-    const double a = std::fabs(gradient[k]);
-    if (!std::isfinite(a))
-      throw error(fmt::format("optimizer: gradient entry {} is {} (not finite); no step taken",
-                              k, gradient[k]));
-    if (a > amax) amax = a;
+    const double a = std::fabs(g[k]);
+    finite = finite && a <= std::numeric_limits<double>::max();
+    amax = a > amax ? a : amax;
+  }
+  if (!finite) {
+    std::size_t k = 0;
+    while (std::isfinite(g[k])) ++k;
+    throw error(fmt::format("optimizer: gradient entry {} is {} (not finite); no step taken", k,
+                            g[k]));
   }
   double scale = 1.0;
   if (amax > 0.0) {
     double sum = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      const double r = gradient[k] / amax;
+      const double r = g[k] / amax;
       sum += r * r;
     }
     const double norm = amax * std::sqrt(sum);
     if (norm > clip_) scale = clip_ / norm;
   }
   ++t_;
-  const double c1 = 1.0 - std::pow(beta1_, double(t_));
-  const double c2 = 1.0 - std::pow(beta2_, double(t_));
+  const double b1 = beta1_, b2 = beta2_, rate = rate_, eps = eps_;
+  const double c1 = 1.0 - std::pow(b1, double(t_));
+  const double c2 = 1.0 - std::pow(b2, double(t_));
+  // The same operations in the same order as one parameter at a time (IEEE division and square
+  // root round the same in SIMD lanes), so vectorising changes no result.
+#pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const double g = gradient[k] * scale;
-    m_[k] = beta1_ * m_[k] + (1.0 - beta1_) * g;
-    v_[k] = beta2_ * v_[k] + (1.0 - beta2_) * g * g;
-    parameters[k] -= rate_ * (m_[k] / c1) / (std::sqrt(v_[k] / c2) + eps_);
+    const double gk = g[k] * scale;
+    m[k] = b1 * m[k] + (1.0 - b1) * gk;
+    v[k] = b2 * v[k] + (1.0 - b2) * gk * gk;
+    p[k] -= rate * (m[k] / c1) / (std::sqrt(v[k] / c2) + eps);
   }
 }
 
