@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cmath>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
@@ -26,6 +27,16 @@ std::uint64_t parse_env_uint(const char* name, std::uint64_t min, std::uint64_t 
   const unsigned long long v = std::strtoull(text, &end, 10);
   if (*text == '\0' || *end != '\0' || errno == ERANGE || text[0] == '-' || v < min || v > max)
     throw error(fmt::format("{}='{}' is not a whole number in [{}, {}]", name, text, min, max));
+  return v;
+}
+
+double parse_env_positive(const char* name) {
+  const char* text = std::getenv(name);
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text, &end);
+  if (*text == '\0' || *end != '\0' || errno == ERANGE || !(v > 0.0) || !std::isfinite(v))
+    throw error(fmt::format("{}='{}' is not a finite number > 0", name, text));
   return v;
 }
 
@@ -66,6 +77,7 @@ runtime_config& config() {
     keep_freed_memory();
     runtime_config r;
     if (std::getenv("CES_SAMPLES")) r.samples = parse_env_uint("CES_SAMPLES", 1, max_samples);
+    if (std::getenv("CES_LEARNING_RATE")) r.learning_rate = parse_env_positive("CES_LEARNING_RATE");
     return r;
   }();
   return c;

@@ -1,5 +1,6 @@
 // fa<In, Out>'s compiled part: shape inference and checks, output distributions with their
 // scores, and train() for continuous values (designs in fa.hpp, learn.hpp, train.hpp).
+#include <ces/config.hpp>
 #include <ces/engine.hpp>
 #include <ces/error.hpp>
 #include <ces/fa.hpp>
@@ -178,10 +179,17 @@ score_part per_draw_part(const std::shared_ptr<fa_record>& rec, std::size_t k,
   return part;
 }
 
+// A fresh approximator's record, starting at the configured step size.
+std::shared_ptr<fa_state> new_state() {
+  auto st = std::make_shared<fa_state>();
+  st->learning_rate = config().learning_rate;
+  return st;
+}
+
 } // namespace
 
 fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args)
-    : state_(std::make_shared<fa_state>()), out_(out), kind_(kind) {
+    : state_(new_state()), out_(out), kind_(kind) {
   state_->name = name ? name : fmt::format("fa{}", registry().size());
   const std::size_t sc = structure_count(kind);
   if (args.size() == sc) {
@@ -203,7 +211,7 @@ fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vect
 
 fa_core::fa_core(const char* name, output out, approximator_factory make, std::size_t in,
                  std::size_t out_dim)
-    : state_(std::make_shared<fa_state>()), out_(out), factory_(std::move(make)) {
+    : state_(new_state()), out_(out), factory_(std::move(make)) {
   state_->name = name ? name : fmt::format("fa{}", registry().size());
   if (!factory_) throw error(fmt::format("fa '{}': the approximator factory is empty", state_->name));
   if ((in == 0) != (out_dim == 0))
@@ -217,7 +225,7 @@ fa_core::fa_core(const char* name, output out, approximator_factory make, std::s
 }
 
 fa_core::fa_core(const char* name, output out, std::unique_ptr<approximator> model)
-    : state_(std::make_shared<fa_state>()), out_(out) {
+    : state_(new_state()), out_(out) {
   state_->name = name ? name : fmt::format("fa{}", registry().size());
   if (!model) throw error(fmt::format("fa '{}': the approximator is null", state_->name));
   const std::size_t raw = model->output_size();

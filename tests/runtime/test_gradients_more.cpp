@@ -132,8 +132,8 @@ std::vector<double> bins_of(Net& net, const std::vector<double>& in) {
 template <class Net>
 double exact_upper_nll(Net& net, const std::vector<double>& in) {
   const auto p = bins_of(net, in);
-  double upper = 0.0;
-  for (std::size_t b = K / 2; b < K; ++b) upper += p[b];
+  double upper = 0.0; // the mass above 0.5: the upper bins and half of the middle one (K is odd)
+  for (std::size_t b = K / 2; b < K; ++b) upper += 2 * b + 1 == K ? 0.5 * p[b] : p[b];
   return -std::log(upper);
 }
 
@@ -255,14 +255,14 @@ TEST_CASE("sampled gradient through truncate and its resampling", "[learning][gr
 }
 
 TEST_CASE("sampled gradient through truncate of a sampled discrete value", "[learning][gradient][statistics]") {
-  // c in a problock: the class of h's bin, classes of 3, 10, 11 and 8 bins (so class masses are
+  // c in a problock: the class of h's bin, classes of 3, 10, 11 and K - 24 bins (so class masses are
   // apart); a sampled prob<int>. truncate(eps) with eps between the smallest class mass and the
   // next drops that class and resamples back to N. Exact: -log(q_t / sum of the kept q).
   ces_test::sampling s(20000, 55);
   training_mode on;
   fa<std::vector<double>, prob<double>> net(fa_name{"quarters"}, twoLayerNeuronet, 2, 1, 4);
   const std::vector<double> in{1.2, -0.7};
-  static_assert(K == 32);
+  static_assert(K > 27);
   auto class_of_bin = [](int b) { return b < 3 ? 0 : b < 13 ? 1 : b < 24 ? 2 : 3; };
   auto quarters = [&] {
     const auto p = bins_of(net, in);
@@ -282,7 +282,7 @@ TEST_CASE("sampled gradient through truncate of a sampled discrete value", "[lea
   for (int r = 0; r < 8; ++r) {
     prob<double> h = net.eval(in);
     prob<int> c;
-    problock(inputs(h), outputs(c), [&](double& h, int& c) { c = class_of_bin(std::min(31, int(h * 32.0))); });
+    problock(inputs(h), outputs(c), [&](double& h, int& c) { c = class_of_bin(std::min(int(K) - 1, int(h * double(K)))); });
     REQUIRE_FALSE(c.is_exact());
     c.truncate(eps);
     REQUIRE(c.size() == 20000);

@@ -281,9 +281,9 @@ TEST_CASE("a plain number computed from an expectation learns with .train()", "[
 }
 
 TEST_CASE("sampled gradient through a branch matches the exact gradient", "[learning][statistics]") {
-  // h = net(in) is a 32-bin histogram over [0, 1]; cmd = (h > 0.5) in a problock. The exact
-  // expected loss -log P(cmd = 1) = -log(sum of the upper 16 bins) has an exact gradient by
-  // finite differences. The machinery's estimate from N stratified draws must match it: stated
+  // h = net(in) is a histogram over [0, 1]; cmd = (h > 0.5) in a problock. The exact expected
+  // loss -log P(cmd = 1) = -log(mass above 0.5: the upper bins, and half of a middle bin when
+  // the count is odd) has an exact gradient by finite differences. The machinery's estimate from N stratified draws must match it: stated
   // tolerance 2% of the largest gradient entry, for at least 95% of the parameters (as Birch's
   // test_grad states a tolerance and a share).
   ces_test::sampling s(20000, 31);
@@ -304,10 +304,12 @@ TEST_CASE("sampled gradient through a branch matches the exact gradient", "[lear
     net.model().forward(in.data(), a.data());
     const double m = *std::max_element(a.begin(), a.end());
     double all = 0.0, upper = 0.0;
-    for (std::size_t b = 0; b < a.size(); ++b) {
+    const std::size_t k = a.size();
+    for (std::size_t b = 0; b < k; ++b) {
       const double e = std::exp(a[b] - m);
       all += e;
-      if (b >= a.size() / 2) upper += e;
+      if (2 * b >= k) upper += e;                          // bins wholly above 0.5
+      else if (2 * b + 1 == k) upper += 0.5 * e;           // the middle bin of an odd count
     }
     return -std::log(upper / all);
   };
@@ -353,7 +355,9 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
       for (std::size_t b = 0; b < fa_histogram_bins; ++b) {
         const double e = std::exp(block[b] - m);
         all += e;
-        if ((d == 0) == (b >= fa_histogram_bins / 2)) part += e;
+        // The share of bin b above 0.5: the middle bin of an odd count is split in half.
+        const double above = 2 * b >= fa_histogram_bins ? 1.0 : 2 * b + 1 == fa_histogram_bins ? 0.5 : 0.0;
+        part += e * (d == 0 ? above : 1.0 - above);
       }
       p *= part / all;
     }

@@ -29,6 +29,10 @@ struct runtime_config {
   // by statistics learnt in training mode (docs/learning.md, "Input standardisation"). Gradient
   // checks against finite differences turn it off: they test the gradient at fixed inputs.
   bool standardize_inputs = true;
+  // The step size an approximator starts with (Adam's rate; `name.learning_rate(r)` changes one
+  // net). Adam's usual 1e-3: at 1e-2 the mail robot's 300-pixel gesture nets overshoot and forget
+  // (docs/learning.md, "Optimiser"). CES_LEARNING_RATE in the environment sets it at start-up.
+  double learning_rate = 1e-3;
 
   std::size_t effective_exact_limit() const { return exact_limit ? exact_limit : samples; }
 };

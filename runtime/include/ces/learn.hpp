@@ -50,7 +50,7 @@ struct fa_state {
   approximator* inputs = nullptr;
   std::unique_ptr<optimizer> opt;
   std::vector<double> pending;  // gradient accumulated during one train() call
-  double learning_rate = 1e-2;
+  double learning_rate = 1e-3;  // config().learning_rate when the fa is made
 };
 
 // The inputs one evaluation of an approximator saw (rows x input_size, row-major).

@@ -213,6 +213,8 @@ struct simulator::impl {
   std::size_t guide_active = 0;
   double guide_pause_until = -inf;
   static constexpr double guide_gesture_session = 600; // s at home at the start
+  static constexpr double guide_home_session = 60;     // s at home after each trip
+  double guide_session_until = guide_gesture_session;
   double prog_v = 0, prog_omega = 0; // the program's last SETVEL while guided (m/s, rad/s)
 
   // Trace.
@@ -476,7 +478,9 @@ struct simulator::impl {
       cmd_v = cmd_omega = 0;
       // The first minutes are a gesture session: the robot stays home and the dispatcher's
       // requests come and go in front of the camera (the paper's "few minutes worth of data").
-      if (t < guide_gesture_session) return;
+      // Back home, another minute of it before the next request is taken: gestures seen only
+      // in the first session are forgotten over the hours of blank frames on the trips.
+      if (t < guide_session_until) return;
       if (at_home() && ph == phase::request) {
         // Let the camera see the request for a few seconds, then go.
         if (guide_pause_until < t - 60) guide_pause_until = t + 5.0;
@@ -502,6 +506,7 @@ struct simulator::impl {
       cmd_v = cmd_omega = 0;
       if (++guide_active == guide_goals.size()) {
         guide_goals.clear();
+        guide_session_until = t + guide_home_session;
       } else {
         guide_pause_until = t + 2 * pi / R.max_rot_vel + 2.0;
       }
