@@ -8,6 +8,7 @@ add_library(ces_runtime
   src/learn.cpp
   src/library.cpp
   src/multiply.cpp
+  src/parallel.cpp
   src/prob.cpp
   src/program.cpp
 )
@@ -20,7 +21,8 @@ target_include_directories(ces_runtime PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Eigen is header-only and private: it must not appear in the installed link interface.
 find_package(CLI11 2 REQUIRED CONFIG)
-target_link_libraries(ces_runtime PUBLIC fmt::fmt
+find_package(Threads REQUIRED) # the sample loops' worker pool (parallel.hpp)
+target_link_libraries(ces_runtime PUBLIC fmt::fmt Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:CLI11::CLI11>)
 target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
 

@@ -11,6 +11,7 @@ add_executable(ces_runtime_tests
   runtime/test_paper.cpp
   runtime/test_problock.cpp
   runtime/test_statistics.cpp
+  runtime/test_threads.cpp
 )
 target_link_libraries(ces_runtime_tests PRIVATE ces::runtime Catch2::Catch2)
 target_compile_options(ces_runtime_tests PRIVATE -Wall -Wextra)
@@ -29,6 +30,12 @@ set_tests_properties("runtime: a malformed CES_SAMPLES is refused" PROPERTIES
 add_test(NAME "runtime: a malformed CES_SAMPLES names the variable" COMMAND ces_env_probe)
 set_tests_properties("runtime: a malformed CES_SAMPLES names the variable" PROPERTIES
   ENVIRONMENT "CES_SAMPLES=12abc" PASS_REGULAR_EXPRESSION "error: CES_SAMPLES='12abc' is not a whole number")
+add_test(NAME "runtime: CES_THREADS is read" COMMAND ces_env_probe)
+set_tests_properties("runtime: CES_THREADS is read" PROPERTIES
+  ENVIRONMENT "CES_THREADS=3" PASS_REGULAR_EXPRESSION "threads=3")
+add_test(NAME "runtime: a malformed CES_THREADS names the variable" COMMAND ces_env_probe)
+set_tests_properties("runtime: a malformed CES_THREADS names the variable" PROPERTIES
+  ENVIRONMENT "CES_THREADS=0" PASS_REGULAR_EXPRESSION "error: CES_THREADS='0' is not a whole number")
 
 # The installed package, used by a separate project (as fmt's find-package test does).
 add_test(NAME "package: install"

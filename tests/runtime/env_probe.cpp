@@ -1,5 +1,6 @@
-// Prints what the runtime read from CES_SAMPLES and CES_SEED (tested by CTest with both set).
+// Prints what the runtime read from CES_SAMPLES, CES_SEED and CES_THREADS (tested by CTest).
 #include <ces/ces.hpp>
+#include <ces/parallel.hpp>
 
 #include <cstdio>
 
@@ -7,6 +8,7 @@ int main() {
   try {
     std::printf("samples=%zu seed=%llu size=%zu\n", ces::config().samples,
                 static_cast<unsigned long long>(ces::current_seed()), ces::UNIFORM1D(0, 1).size());
+    std::printf("threads=%zu\n", ces::threads());
     return 0;
   } catch (const ces::error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

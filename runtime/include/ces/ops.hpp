@@ -5,14 +5,19 @@
 // operand is a point mass and costs nothing: `x + 1.0` maps x's values. Two prob<> operands go
 // through the joint-draw engine (engine.hpp): exact while the product support fits, otherwise N
 // evaluations paired by a random cyclic offset, with a split loop so that the common case
-// (both sampled, N samples each) vectorises like a hand-written loop.
+// (both sampled, N samples each) vectorises like a hand-written loop. On plain arithmetic
+// operands the sample loops of large N are shared among threads (parallel.hpp): each sample is
+// computed by the same operations whatever the thread count, so results stay bit-identical.
 #pragma once
 
 #include <ces/engine.hpp>
 #include <ces/learn.hpp>
+#include <ces/parallel.hpp>
 #include <ces/prob.hpp>
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <type_traits>
@@ -28,17 +33,52 @@ using map_result_t = std::remove_cvref_t<std::invoke_result_t<F&, const T&>>;
 template <class F, class T, class U>
 using combine_result_t = std::remove_cvref_t<std::invoke_result_t<F&, const T&, const U&>>;
 
+// Operands on which an operator or a lifted <cmath> function is plain arithmetic, without side
+// effects: its sample loop may be split among threads. (A user type's operator might count its
+// calls or draw.)
+template <class T, class U>
+inline constexpr bool pure_operands_v = std::is_arithmetic_v<T> && std::is_arithmetic_v<U>;
+// ... and whose results can be written from several threads: not bool, which std::vector packs
+// into shared words.
+template <bool Pure, class R>
+inline constexpr bool split_v = Pure && std::is_arithmetic_v<R> && !std::is_same_v<R, bool>;
+
+// Runs body(begin, end) over [0, n), in chunks on several threads when Split; body returns
+// whether it produced a NaN, and so does this.
+template <bool Split, class Body>
+bool sample_loop(std::size_t n, Body&& body) {
+  if constexpr (Split) {
+    std::atomic<bool> nan_seen{false};
+    parallel_for(n, [&](std::size_t b, std::size_t e) {
+      if (body(b, e)) nan_seen.store(true, std::memory_order_relaxed);
+    });
+    return nan_seen.load();
+  } else {
+    return body(std::size_t{0}, n);
+  }
+}
+
 // map: apply f to every value. Exact stays exact (equal results merge); weights are kept.
-template <class T, class F>
+// Pure: f is plain arithmetic (pure_operands_v).
+template <bool Pure = false, class T, class F>
 auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
   using R = map_result_t<F, T>;
   const auto& xv = x.values();
   std::vector<R> out;
-  out.reserve(xv.size());
   bool nan_seen = false;
-  for (const T& v : xv) {
-    out.push_back(f(v));
-    nan_seen |= is_nan_value(out.back());
+  if constexpr (split_v<Pure, R>) {
+    out.resize(xv.size());
+    nan_seen = sample_loop<true>(xv.size(), [&](std::size_t b, std::size_t e) {
+      bool nan = false;
+      for (std::size_t k = b; k < e; ++k) nan |= is_nan_value(out[k] = f(xv[k]));
+      return nan;
+    });
+  } else {
+    out.reserve(xv.size());
+    for (const T& v : xv) {
+      out.push_back(f(v));
+      nan_seen |= is_nan_value(out.back());
+    }
   }
   if (nan_seen) throw_nan_result();
   if (x.is_exact()) {
@@ -62,8 +102,8 @@ scores_ptr joint_scores(const std::vector<const scores_ptr*>& sources, std::size
   return total;
 }
 
-// combine: f on independent draws of x and y.
-template <class T, class U, class F>
+// combine: f on independent draws of x and y. Pure: f is plain arithmetic (pure_operands_v).
+template <bool Pure = false, class T, class U, class F>
 auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F, T, U>> {
   using R = combine_result_t<F, T, U>;
   const std::array<source_desc, 2> src{
@@ -99,10 +139,19 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
     // Split at the wrap of b's offset: two straight loops the compiler can vectorise.
     const std::size_t off = b.offset();
     const std::size_t first = n - off;
-    for (std::size_t k = 0; k < first; ++k) nan_seen |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
-    for (std::size_t k = first; k < n; ++k) nan_seen |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
+    nan_seen = sample_loop<split_v<Pure, R>>(n, [&](std::size_t lo, std::size_t hi) {
+      bool nan = false;
+      const std::size_t mid = std::min(std::max(lo, first), hi);
+      for (std::size_t k = lo; k < mid; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
+      for (std::size_t k = mid; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
+      return nan;
+    });
   } else {
-    for (std::size_t k = 0; k < n; ++k) nan_seen |= is_nan_value(out[k] = f(xv[a.at(k)], yv[b.at(k)]));
+    nan_seen = sample_loop<split_v<Pure, R>>(n, [&](std::size_t lo, std::size_t hi) {
+      bool nan = false;
+      for (std::size_t k = lo; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[a.at(k)], yv[b.at(k)]));
+      return nan;
+    });
   }
   if (nan_seen) throw_nan_result();
   std::vector<double> w;
@@ -132,17 +181,20 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
   template <class T, class U>                                                                    \
     requires requires(const T& a, const U& b) { a OP b; }                                        \
   auto operator OP(const prob<T>& x, const prob<U>& y) {                                         \
-    return detail::combine(x, y, [](const T& a, const U& b) { CHECK; return a OP b; });          \
+    return detail::combine<detail::pure_operands_v<T, U>>(                                       \
+        x, y, [](const T& a, const U& b) { CHECK; return a OP b; });                             \
   }                                                                                              \
   template <class T, class U>                                                                    \
     requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { a OP b; })      \
   auto operator OP(const prob<T>& x, const U& c) {                                               \
-    return detail::map(x, [&c](const T& a) { const U& b = c; CHECK; return a OP b; });           \
+    return detail::map<detail::pure_operands_v<T, U>>(                                           \
+        x, [&c](const T& a) { const U& b = c; CHECK; return a OP b; });                          \
   }                                                                                              \
   template <class T, class U>                                                                    \
     requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { a OP b; })      \
   auto operator OP(const T& c, const prob<U>& y) {                                               \
-    return detail::map(y, [&c](const U& b) { const T& a = c; CHECK; return a OP b; });           \
+    return detail::map<detail::pure_operands_v<T, U>>(                                           \
+        y, [&c](const U& b) { const T& a = c; CHECK; return a OP b; });                          \
   }
 
 #define CES_DETAIL_NO_CHECK (void)0
@@ -178,7 +230,7 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
   template <class T>                                                                             \
     requires requires(const T& a) { OP a; }                                                      \
   auto operator OP(const prob<T>& x) {                                                           \
-    return detail::map(x, [](const T& a) { return OP a; });                                      \
+    return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });       \
   }
 CES_DETAIL_UNARY_OPERATOR(-)
 CES_DETAIL_UNARY_OPERATOR(+)
@@ -233,7 +285,7 @@ prob<T> operator--(prob<T>& x, int) {
   template <class T>                                                                             \
     requires requires(const T& a) { std::NAME(a); }                                              \
   auto NAME(const prob<T>& x) {                                                                  \
-    return detail::map(x, [](const T& a) { return std::NAME(a); });                              \
+    return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return std::NAME(a); }); \
   }
 CES_DETAIL_LIFT_UNARY(sin)
 CES_DETAIL_LIFT_UNARY(cos)
@@ -256,17 +308,18 @@ CES_DETAIL_LIFT_UNARY(round)
   template <class T, class U>                                                                    \
     requires requires(const T& a, const U& b) { FN(a, b); }                                      \
   auto NAME(const prob<T>& x, const prob<U>& y) {                                                \
-    return detail::combine(x, y, [](const T& a, const U& b) { return FN(a, b); });               \
+    return detail::combine<detail::pure_operands_v<T, U>>(                                       \
+        x, y, [](const T& a, const U& b) { return FN(a, b); });                                  \
   }                                                                                              \
   template <class T, class U>                                                                    \
     requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { FN(a, b); })    \
   auto NAME(const prob<T>& x, const U& c) {                                                      \
-    return detail::map(x, [&c](const T& a) { return FN(a, c); });                                \
+    return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) { return FN(a, c); }); \
   }                                                                                              \
   template <class T, class U>                                                                    \
     requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { FN(a, b); })    \
   auto NAME(const T& c, const prob<U>& y) {                                                      \
-    return detail::map(y, [&c](const U& b) { return FN(c, b); });                                \
+    return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) { return FN(c, b); }); \
   }
 
 namespace detail {
