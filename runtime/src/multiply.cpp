@@ -214,7 +214,7 @@ namespace {
 // Drop the lowest-density eps of mass (lq: each sample's log density), then resample back to N.
 // Samples are dropped in ascending order of density while the dropped mass stays within eps
 // (never all of them); only the lowest ones need ordering, so a partial sort of a few more
-// than eps * n of them replaces a full sort, widened in the rare case that is not enough.
+// than eps * n of them (a selection, then a sort of those) replaces a full sort, widened in the rare case that is not enough.
 template <class T>
 void truncate_by_density(prob<T>& x, double eps, const std::vector<double>& lq) {
   const std::size_t n = x.size();
@@ -224,7 +224,9 @@ void truncate_by_density(prob<T>& x, double eps, const std::vector<double>& lq) 
   for (std::size_t i = 0; i < n; ++i) order[i] = {lq[i], static_cast<std::uint32_t>(i)};
   std::size_t sorted = std::min(n, 2 * static_cast<std::size_t>(eps * static_cast<double>(n)) + 64);
   for (;;) {
-    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(sorted), order.end());
+    // Selection, then a sort of the selected (a partial_sort's heap cost more at N = 1000).
+    std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(sorted), order.end());
+    std::sort(order.begin(), order.begin() + std::ptrdiff_t(sorted));
     double dropped = 0.0;
     std::size_t r = 0;
     for (; r + 1 < n && r < sorted; ++r) {
