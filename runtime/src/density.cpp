@@ -191,12 +191,16 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
     g = max_grid;
     delta_ = (hi_ - lo_) / static_cast<double>(g - 1);
   }
+  // Positions on the grid by a multiplication everywhere (a division per sample was a tenth of
+  // multiply's time at N = 10^4); every position is computed by this same expression, so the
+  // cells stay consistent.
+  inv_delta_ = 1.0 / delta_;
   grid_.assign(g, 0.0); // sized first: cell_of() reads it
   std::vector<double> bins(g, 0.0);
   counts_.assign(g, 0);
   const double equal = 1.0 / static_cast<double>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double pos = (values[i] - lo_) / delta_;
+    const double pos = (values[i] - lo_) * inv_delta_;
     std::size_t b = std::min(g - 2, static_cast<std::size_t>(pos)); // = cell_of(values[i])
     ++counts_[b];
     const double f = std::clamp(pos - static_cast<double>(b), 0.0, 1.0);
@@ -224,7 +228,7 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
 // and agrees with the cell every sample was put in); x below lo_ is cell 0.
 std::size_t kde1d::cell_of(double x) const {
   if (!(x > lo_)) return 0;
-  const double pos = (x - lo_) / delta_;
+  const double pos = (x - lo_) * inv_delta_;
   const std::size_t last = grid_.size() - 2;
   return pos >= static_cast<double>(last) ? last : std::min(last, static_cast<std::size_t>(pos));
 }
@@ -373,7 +377,7 @@ void kde1d::responsibilities(double x, std::uint32_t* cols, double* r) const {
 double kde1d::log_density(double x) const {
   if (std::isnan(x)) return neg_inf;
   if (x > lo_ && x < hi_) {
-    const double pos = (x - lo_) / delta_;
+    const double pos = (x - lo_) * inv_delta_;
     const std::size_t b = std::min(grid_.size() - 2, static_cast<std::size_t>(pos));
     const double f = pos - static_cast<double>(b);
     const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;
@@ -396,7 +400,7 @@ double kde1d::relative_density(const double* x, std::size_t n, double* out) cons
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = x[i];
     if (xi > lo_ && xi < hi_) {
-      const double pos = (xi - lo_) / delta_;
+      const double pos = (xi - lo_) * inv_delta_;
       const std::size_t b = std::min(last, static_cast<std::size_t>(pos));
       const double f = pos - static_cast<double>(b);
       const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;

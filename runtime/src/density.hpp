@@ -60,7 +60,8 @@ private:
   void build_cells() const;
   void build_extremes() const;
   void build_sorted() const;
-  double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, peak_ = 0.0, min_ = 0.0, max_ = 0.0;
+  double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, inv_delta_ = 1.0, peak_ = 0.0, min_ = 0.0,
+         max_ = 0.0;
   std::vector<double> grid_;
   std::vector<double> values_, w_; // original order; w_ normalised, empty when all are equal
   double log_w_equal_ = 0.0;
