@@ -18,13 +18,26 @@ namespace {
 
 constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 
-// exp(lw - max) normalised; false when every log weight is -inf.
-bool weights_from_logs(std::vector<double>& lw) {
+// exp(lw - max) normalised; false when every log weight is -inf. ess (optional) receives the
+// effective sample size of the result, computed in the normalising pass: the same sums in the
+// same order as normalize() and effective_sample_size(), one pass over the weights instead of
+// three.
+bool weights_from_logs(std::vector<double>& lw, double* ess = nullptr) {
   double m = neg_inf;
   for (double v : lw) m = std::max(m, v);
   if (m == neg_inf || std::isnan(m)) return false;
-  for (double& v : lw) v = std::isnan(v) ? 0.0 : std::exp(v - m);
-  return normalize(lw);
+  double sum = 0.0;
+  for (double& v : lw) sum += (v = std::isnan(v) ? 0.0 : std::exp(v - m));
+  if (!(sum > 0.0) || !std::isfinite(sum)) return false;
+  const double inv = 1.0 / sum;
+  double s = 0.0, s2 = 0.0;
+  for (double& v : lw) {
+    v *= inv;
+    s += v;
+    s2 += v * v;
+  }
+  if (ess) *ess = s2 > 0.0 ? s * s / s2 : 0.0;
+  return true;
 }
 
 // The exact side's atoms, each weighted by the other side's density there.
@@ -144,14 +157,19 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (x.is_exact()) return atoms_by_density_scored(x, y);
   if (y.is_exact()) return atoms_by_density_scored(y, x);
   if (y.density()) {
-    const auto lqy = log_density_of(y);
-    std::vector<double> w;
-    if (reweight(x, y, lqy, w)) {
+    // y's own density, in one virtual call for all of x's samples.
+    const std::size_t n = x.size();
+    std::vector<double> w(n);
+    y.density()->evaluate(x.values().data(), n, w.data());
+    if (!x.weights().empty())
+      for (std::size_t i = 0; i < n; ++i) w[i] += std::log(x.weights()[i]);
+    double ess = 0.0;
+    if (weights_from_logs(w, &ess) && ess >= config().multiply_min_ess * static_cast<double>(n)) {
       scores_ptr scores;
       if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
-      return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
+      return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores), ess);
     }
-    return grid_product(x, y, log_density_of(x), lqy);
+    return grid_product(x, y, log_density_of(x), log_density_of(y));
   }
   // y is known by its samples only: its kernel density estimate, whose relative densities are
   // the weights directly (no log and exp per sample where the binned estimate serves).

@@ -53,11 +53,13 @@ std::vector<double> empirical_mass_at(const prob<T>& other, const std::vector<T>
 }
 
 // Resample a sampled value whose effective sample size has dropped too far (scores follow).
+// ess: the weights' effective sample size when the caller has it already (negative: compute it).
 template <class T>
 prob<T> resample_if_degenerate(std::vector<T> values, std::vector<double> weights,
-                               scores_ptr scores = {}) {
+                               scores_ptr scores = {}, double ess = -1.0) {
   const std::size_t n = values.size();
-  if (!weights.empty() && effective_sample_size(weights, n) < config().resample_ess * double(n)) {
+  if (!weights.empty() && ess < 0.0) ess = effective_sample_size(weights, n);
+  if (!weights.empty() && ess < config().resample_ess * double(n)) {
     const auto idx = resample_indices(weights.data(), n, n);
     std::vector<T> out;
     out.reserve(n);
