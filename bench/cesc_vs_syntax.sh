@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # cesc against `clang++ -fsyntax-only` on cesc's own output, in the same run.
 #
-#   bench/cesc_vs_syntax.sh [path/to/cesc] [runs]
+#   bench/cesc_vs_syntax.sh [path/to/cesc] [runs] [program.ces]
 #
-# Writes a 150-line CES program (problocks, a probloop, lifted ifs, functions, loops; in the
-# style of the paper's Table 1) to a scratch directory, translates it once, then times RUNS
-# translations and RUNS syntax-only parses of the translation, alternating, and prints the
-# median of each and their ratio (the goal is at most 1.5). Uses hyperfine when installed.
+# Translates a CES program once, then times RUNS translations and RUNS syntax-only parses of
+# the translation, alternating, and prints the median of each and their ratio (the goal is at
+# most 1.5). The program is the given .ces file (docs/performance.md uses examples/mail.ces), or
+# by default a 150-line one written to a scratch directory (problocks, a probloop, lifted ifs,
+# functions, loops; in the style of the paper's Table 1). Uses hyperfine when installed.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cesc="${1:-$here/build/compiler/cesc}"
 runs="${2:-10}"
+program="${3:-}"
 cxx="${CXX_SYNTAX:-clang++-14}"
 command -v "$cxx" >/dev/null || cxx=clang++
 inc="$here/runtime/include"
@@ -166,6 +168,7 @@ int main() {
   return 0;
 }
 EOF
+[ -n "$program" ] && cp "$program" "$work/bench.ces"
 lines=$(wc -l < "$work/bench.ces")
 "$cesc" "$work/bench.ces" -o "$work/bench.cpp" --runtime-include "$inc"
 syntax=("$cxx" -fsyntax-only -std=c++20 -I "$inc" "$work/bench.cpp")
