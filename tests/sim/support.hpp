@@ -80,10 +80,12 @@ inline nlohmann::json run_program(int (*f)(), double seconds, std::uint64_t seed
   return j;
 }
 
-// The report without its wall-clock keys (the only ones that differ between equal runs).
+// The report without its wall-clock and memory keys (the only ones that differ between equal runs).
 inline nlohmann::json deterministic_part(nlohmann::json j) {
   j.erase("wall_seconds");
   j.erase("real_time_factor");
+  j.erase("peak_rss_mib_by_hour");
+  j.erase("heap_in_use_mib_by_hour");
   return j;
 }
 

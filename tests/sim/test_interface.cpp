@@ -378,3 +378,27 @@ TEST_CASE("interface: finish_run without a robot writes an empty run's report") 
   CHECK(j["sim_seconds"].get<double>() == 0);
   CHECK(j["collisions"].get<long>() == 0);
 }
+
+TEST_CASE("interface: a hold-guided run keeps the robot at home while the dispatcher asks") {
+  ces::sim_options o = quiet_options();
+  o.guide = ces::sim_options::guide_mode::hold;
+  o.dispatcher = true;
+  ces::simulator& sim = install(o);
+  const ces::pose2 start = sim.true_pose();
+  std::array<double, 24> scan{};
+  std::array<double, 300> image{};
+  int shown = 0;
+  for (int k = 0; k < 240; ++k) { // 120 s: the program commands full speed, the operator holds
+    GETSONAR(scan.data());
+    GETIMAGE(image.data());
+    SETVEL(MAXTRANSVEL, MAXROTVEL);
+    shown += sim.visible_gesture() > 0;
+  }
+  const ces::pose2 now = sim.true_pose();
+  CHECK(now.x == start.x);
+  CHECK(now.y == start.y);
+  CHECK(now.theta == start.theta);
+  // Requests are held 20 s after 3-6 s without an arm: most frames show one.
+  CHECK(shown > 240 / 2);
+  ces::set_robot(nullptr);
+}

@@ -147,8 +147,10 @@ struct sim_options {
   // the requested deliveries on the true pose, as the paper's hand-collected training data was
   // gathered; the program's SETVEL commands are recorded, not executed. automatic: guided
   // exactly when the program is in training mode when the simulator is created; CES_GUIDE=0/1
-  // in the environment overrides automatic.
-  enum class guide_mode { automatic, on, off } guide = guide_mode::automatic;
+  // in the environment overrides automatic. hold (CES_GUIDE=hold): the operator keeps the robot
+  // at home, where the dispatcher's requests come and go — a gesture test session (the paper's
+  // independently collected test images) for a trained program.
+  enum class guide_mode { automatic, on, off, hold } guide = guide_mode::automatic;
 };
 // The options the default simulator is created with (filled by the program wrapper).
 sim_options& default_sim_options();
@@ -159,6 +161,12 @@ struct sim_stats {
   long deliveries_requested = 0, deliveries_completed = 0, wrong_location = 0;
   long collisions = 0, horns = 0, button_presses = 0, scans = 0, people_entered = 0;
   std::vector<double> delivery_errors_m;
+  // The process's peak resident memory (MiB) at each full simulated hour: a soak run reads from
+  // one report whether memory grows with time (docs/reliability.md).
+  std::vector<double> peak_rss_mib_by_hour;
+  // Heap bytes in use (MiB, glibc's mallinfo2) at the same instants: a leak grows it, a passing
+  // peak does not (freed memory stays in the process, so resident memory keeps a peak's size).
+  std::vector<double> heap_in_use_mib_by_hour;
   double sq_x = 0, sq_y = 0; long n_x = 0, n_y = 0;          // position errors (m^2)
   double sq_theta = 0; long n_theta = 0;                      // rad^2
   double sq_alpha = 0; long n_alpha = 0;                      // rad^2, modulo pi

@@ -15,6 +15,10 @@
 #include <limits>
 #include <map>
 #include <string_view>
+#include <sys/resource.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <unistd.h>
 
 #include "sim_random.hpp"
@@ -83,6 +87,7 @@ struct report_context {
   std::string world_name;
   double time_limit = 0;
   bool training = false;
+  std::string guide = "off"; // off, on (the operator drives), hold (kept at home)
 };
 
 std::string report_text(const sim_stats& s, const report_context& c) {
@@ -124,9 +129,12 @@ std::string report_text(const sim_stats& s, const report_context& c) {
   j["people_entered"] = s.people_entered;
   j["distance_m"] = s.distance_m;
   j["odometry_final_error_m"] = s.odometry_final_error_m;
+  j["peak_rss_mib_by_hour"] = s.peak_rss_mib_by_hour;
+  j["heap_in_use_mib_by_hour"] = s.heap_in_use_mib_by_hour;
   j["real_time_factor"] = s.wall_seconds > 0 ? s.sim_seconds / s.wall_seconds : 0.0;
   j["seed"] = c.seed;
   j["training"] = c.training;
+  j["guide"] = c.guide;
   j["world"] = c.world_name;
   j["time_limit_s"] = c.time_limit;
   return j.dump(2) + "\n";
@@ -209,11 +217,12 @@ struct simulator::impl {
 
   // Guided runs: the operator's own plan of the trip (delivery points, then home).
   bool guided = false;
+  bool hold = false; // guided, and the operator never leaves home (a gesture test session)
   std::vector<vec2> guide_goals;
   std::size_t guide_active = 0;
   double guide_pause_until = -inf;
   static constexpr double guide_gesture_session = 600; // s at home at the start
-  static constexpr double guide_home_session = 60;     // s at home after each trip
+  static constexpr double guide_home_session = 120;    // s at home after each trip
   double guide_session_until = guide_gesture_session;
   double prog_v = 0, prog_omega = 0; // the program's last SETVEL while guided (m/s, rad/s)
 
@@ -267,9 +276,16 @@ struct simulator::impl {
     switch (opt.guide) {
       case sim_options::guide_mode::on: guided = true; break;
       case sim_options::guide_mode::off: guided = false; break;
+      case sim_options::guide_mode::hold: guided = hold = true; break;
       case sim_options::guide_mode::automatic: {
         guided = training();
-        if (const char* g = std::getenv("CES_GUIDE"); g && *g) guided = std::string_view(g) != "0";
+        if (const char* g = std::getenv("CES_GUIDE"); g && *g) {
+          const std::string_view v(g);
+          if (v != "0" && v != "1" && v != "hold")
+            throw error(fmt::format("CES_GUIDE='{}' is not 0, 1 or hold", v));
+          guided = v != "0";
+          hold = v == "hold";
+        }
         break;
       }
     }
@@ -476,6 +492,7 @@ struct simulator::impl {
     const double t = now();
     if (guide_goals.empty()) {
       cmd_v = cmd_omega = 0;
+      if (hold) return;
       // The first minutes are a gesture session: the robot stays home and the dispatcher's
       // requests come and go in front of the camera (the paper's "few minutes worth of data").
       // Back home, another minute of it before the next request is taken: gestures seen only
@@ -696,6 +713,15 @@ struct simulator::impl {
 
   // ---- a scan boundary: sonar scan, odometry reading, camera frame, trace line ----
   void boundary() {
+    if (now() >= 3600.0 * double(st.peak_rss_mib_by_hour.size() + 1)) {
+      rusage u{};
+      getrusage(RUSAGE_SELF, &u);
+      st.peak_rss_mib_by_hour.push_back(double(u.ru_maxrss) / 1024.0); // Linux: KiB
+#ifdef __GLIBC__
+      const struct mallinfo2 m = mallinfo2();
+      st.heap_in_use_mib_by_hour.push_back(double(m.uordblks + m.hblkhd) / (1024.0 * 1024.0));
+#endif
+    }
     // Odometry: the true motion since the last reading, decomposed as rot1, trans, rot2.
     {
       const auto& O = w.odometry;
@@ -883,6 +909,7 @@ struct simulator::impl {
     c.world_name = w.name;
     c.time_limit = opt.time_limit;
     c.training = training();
+    c.guide = hold ? "hold" : guided ? "on" : "off";
     return report_text(s, c);
   }
 };
