@@ -1,38 +1,44 @@
 #!/usr/bin/env bash
-# Soak run of the mail robot (issue #8, docs/reliability.md): the Table 1 program for 1, 4 and 8
-# simulated hours, guided through deliveries (CES_GUIDE=1) so that every part of its loop runs
-# while the robot moves, with weights from a short training run. Prints the peak resident memory
-# of each run (it must not grow with the simulated time) and checks that every run ends cleanly
-# with finite figures in its report (a NaN in any distribution is a ces::error and a non-zero exit).
-#   bash scripts/soak.sh [BUILD_DIR [OUT_DIR]]
+# Soak run of the mail robot (issue #8, docs/reliability.md): the Table 1 program for 8 simulated
+# hours, guided through deliveries (CES_GUIDE=1) so that every part of its loop runs while the
+# robot moves, with weights from a short training run. The report gives, at each simulated hour,
+# the process's peak resident memory and the heap bytes in use. Memory must not grow with the
+# simulated time: the heap in use at the last hour within 5% of the first hour's (a leak of even
+# 100 bytes a cycle would add 0.7 MiB over 7 hours), and the peak within 25% (a passing peak —
+# one larger temporary — raises the peak once, for good). Every figure must be finite: a NaN in a distribution is a
+# ces::error and a non-zero exit; the report's error figures must be numbers, not null.
+# CTest runs it as "robot program: 8 simulated hours".
+#   bash scripts/soak.sh [BUILD_DIR [OUT_DIR [HOURS]]]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 out=${2:-out/soak}
+hours=${3:-8}
 mail="$build/examples/mail"
 mkdir -p "$out"
 rm -f "$out/weights.json"
 "$mail" --train --time 600 --seed 31 --weights "$out/weights.json" --report "$out/train.json"
-for hours in 1 4 8; do
-  seconds=$((hours * 3600))
-  CES_GUIDE=1 /usr/bin/time -f "%M" -o "$out/rss.$hours" \
-    "$mail" --time "$seconds" --seed 32 --weights "$out/weights.json" --report "$out/soak.$hours.json"
-done
-/usr/bin/python3 - "$out" <<'PY'
+CES_GUIDE=1 "$mail" --time $((hours * 3600)) --seed 32 --weights "$out/weights.json" \
+  --report "$out/soak.json"
+/usr/bin/python3 - "$out/soak.json" "$hours" <<'PY'
 import json, math, sys
-out = sys.argv[1]
-peaks = []
-for h in (1, 4, 8):
-    kb = int(open(f"{out}/rss.{h}").read().split()[-1])
-    r = json.load(open(f"{out}/soak.{h}.json"))
-    finite = all(v is None or not isinstance(v, float) or math.isfinite(v) for v in r.values())
-    peaks.append(kb)
-    print(f"{h} h: peak RSS {kb / 1024:.1f} MiB, sim {r['sim_seconds']:.0f} s, wall {r['wall_seconds']:.0f} s, "
-          f"distance {r['distance_m']:.0f} m, figures finite: {finite}")
-    if not finite:
-        sys.exit("soak: a report figure is not finite")
-growth = peaks[2] / peaks[0]
-print(f"peak RSS 8 h / 1 h: {growth:.3f}")
-if growth > 1.10:
-    sys.exit("soak: peak memory grew by more than 10% from 1 h to 8 h")
+r = json.load(open(sys.argv[1]))
+hours = int(sys.argv[2])
+rss, heap = r["peak_rss_mib_by_hour"], r["heap_in_use_mib_by_hour"]
+if len(rss) != hours or len(heap) != hours:
+    sys.exit(f"soak: {len(rss)}/{len(heap)} hourly memory figures, expected {hours}")
+for h in sorted({1, min(4, hours), hours}):
+    print(f"{h} h: peak RSS {rss[h - 1]:.2f} MiB, heap in use {heap[h - 1]:.3f} MiB")
+print(f"sim {r['sim_seconds']:.0f} s, wall {r['wall_seconds']:.0f} s, distance {r['distance_m']:.0f} m, "
+      f"{r['scans']} scans, position RMSE {r['position_rmse_m']}, orientation RMSE {r['orientation_rmse_rad']}")
+for key in ("position_rmse_m", "orientation_rmse_rad", "gesture_error_rate", "distance_m"):
+    v = r[key]
+    if not isinstance(v, (int, float)) or not math.isfinite(v):
+        sys.exit(f"soak: {key} is {v}, not a finite number")
+growth, heap_growth = rss[-1] / rss[0], heap[-1] / heap[0]
+print(f"{hours} h / 1 h: peak RSS {growth:.3f}, heap in use {heap_growth:.3f}")
+if heap_growth > 1.05:
+    sys.exit(f"soak: the heap in use grew by more than 5% from 1 h to {hours} h")
+if growth > 1.25:
+    sys.exit(f"soak: peak memory grew by more than 25% from 1 h to {hours} h")
 PY
