@@ -4,8 +4,10 @@
 # robot moves, with weights from a short training run. The report gives, at each simulated hour,
 # the process's peak resident memory and the heap bytes in use. Memory must not grow with the
 # simulated time: the heap in use at the last hour within 5% of the first hour's (a leak of even
-# 100 bytes a cycle would add 0.7 MiB over 7 hours), and the peak within 25% (a passing peak —
-# one larger temporary — raises the peak once, for good). Every figure must be finite: a NaN in a distribution is a
+# 100 bytes a cycle would add 0.7 MiB over 7 hours). The peak may rise by a bounded step: a
+# kernel density estimate of widely spread samples takes its grid's cap (65,536 cells, about
+# 1.3 MiB while it lives), and the peak keeps the largest such moment for good; at most 12 MiB
+# above the first hour's (a Table 1 cycle holds at most 7 estimates). Every figure must be finite: a NaN in a distribution is a
 # ces::error and a non-zero exit; the report's error figures must be numbers, not null.
 # CTest runs it as "robot program: 8 simulated hours".
 #   bash scripts/soak.sh [BUILD_DIR [OUT_DIR [HOURS]]]
@@ -39,6 +41,6 @@ growth, heap_growth = rss[-1] / rss[0], heap[-1] / heap[0]
 print(f"{hours} h / 1 h: peak RSS {growth:.3f}, heap in use {heap_growth:.3f}")
 if heap_growth > 1.05:
     sys.exit(f"soak: the heap in use grew by more than 5% from 1 h to {hours} h")
-if growth > 1.25:
-    sys.exit(f"soak: peak memory grew by more than 25% from 1 h to {hours} h")
+if rss[-1] > rss[0] + 12.0:
+    sys.exit(f"soak: peak memory grew by more than 12 MiB from 1 h to {hours} h")
 PY

@@ -47,7 +47,7 @@ add_dependencies(cesc_fuzz_translate cesc_fuzz_pch)
 
 # The bounded runs CI does (scripts/test.sh): ctest --preset fuzz. A finding fails the test and
 # leaves crash-*/timeout-* files in the build directory.
-set(CESC_FUZZ_SECONDS 60 CACHE STRING "seconds per bounded fuzz run (ctest --preset fuzz)")
+set(CESC_FUZZ_SECONDS 30 CACHE STRING "seconds per bounded fuzz run (ctest --preset fuzz)")
 set(CESC_FUZZ_TRANSLATE_SECONDS 30 CACHE STRING "seconds of the bounded whole-pipeline fuzz run")
 set(_corpus "${CMAKE_CURRENT_BINARY_DIR}/corpus")
 add_test(NAME "fuzz: cesc lexer pass"

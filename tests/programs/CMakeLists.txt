@@ -30,7 +30,7 @@ if(TARGET mail)
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:mail> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_lifecycle.cmake)
   # The soak run (issue #8): 8 simulated hours, about a minute and a half on the CI machine.
-  add_test(NAME "robot program: 8 simulated hours, memory flat and every figure finite"
+  add_test(NAME "robot program: 8 simulated hours, no memory growth, every figure finite"
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${PROJECT_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/soak 8)
 endif()

@@ -223,6 +223,7 @@ struct simulator::impl {
   double guide_pause_until = -inf;
   static constexpr double guide_gesture_session = 600; // s at home at the start
   static constexpr double guide_home_session = 120;    // s at home after each trip
+  static constexpr double guide_weave_amplitude = 0.45, guide_weave_wavelength = 5.0; // m
   double guide_session_until = guide_gesture_session;
   double prog_v = 0, prog_omega = 0; // the program's last SETVEL while guided (m/s, rad/s)
 
@@ -529,7 +530,23 @@ struct simulator::impl {
       }
       return;
     }
-    const double diff = wrap_pi(std::atan2(goal.y - pose.y, goal.x - pose.x) - pose.theta);
+    // On the way the operator weaves across the corridor (0.45 m either side of the goal's line,
+    // a 5 m wavelength, headings up to about 0.5 rad off the corridor's axis), aiming 1.5 m ahead:
+    // driving only along the axis, the sonar net learnt that every heading in motion is the axis
+    // and read 0.1 rad of real heading as none. The last 2 m aim at the point itself.
+    // Near people it drives along the goal's line instead (they step aside to pass; weaving
+    // into the side a person stepped to left both waiting for the other, measured).
+    bool people_near = false;
+    for (const person_state& q : people)
+      people_near = people_near || (dir * (q.y - pose.y) > -0.5 && std::fabs(q.y - pose.y) < 4.0);
+    vec2 aim = goal;
+    if (std::fabs(goal.y - pose.y) > 2.0 && !people_near) {
+      const double y_ahead = pose.y + dir * 1.5;
+      aim = {goal.x + guide_weave_amplitude * std::sin(2 * pi * y_ahead / guide_weave_wavelength), y_ahead};
+    } else if (std::fabs(goal.y - pose.y) > 2.0) {
+      aim = {goal.x, pose.y + dir * 1.5};
+    }
+    const double diff = wrap_pi(std::atan2(aim.y - pose.y, aim.x - pose.x) - pose.theta);
     cmd_omega = std::clamp(1.5 * diff, -R.max_rot_vel, R.max_rot_vel);
     cmd_v = std::fabs(diff) < 0.4 ? R.max_trans_vel : 0.0;
     const vec2 ahead{std::cos(pose.theta), std::sin(pose.theta)};
