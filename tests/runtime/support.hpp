@@ -13,6 +13,12 @@
 
 namespace ces_test {
 
+// The share of bin b of a k-bin histogram over [0, 1] that lies above 0.5: 1 for the upper bins,
+// 0 for the lower ones, and half of the middle bin when k is odd (exact losses of "h > 0.5").
+inline double share_above_half(std::size_t b, std::size_t k) {
+  return 2 * b >= k ? 1.0 : 2 * b + 1 == k ? 0.5 : 0.0;
+}
+
 // Central finite differences of loss() in every parameter of net (training mode off while it runs, back on after, so the
 // loss is evaluated without bookkeeping).
 template <class Net, class Loss>

@@ -132,8 +132,8 @@ std::vector<double> bins_of(Net& net, const std::vector<double>& in) {
 template <class Net>
 double exact_upper_nll(Net& net, const std::vector<double>& in) {
   const auto p = bins_of(net, in);
-  double upper = 0.0; // the mass above 0.5: the upper bins and half of the middle one (K is odd)
-  for (std::size_t b = K / 2; b < K; ++b) upper += 2 * b + 1 == K ? 0.5 * p[b] : p[b];
+  double upper = 0.0;
+  for (std::size_t b = 0; b < K; ++b) upper += ces_test::share_above_half(b, K) * p[b];
   return -std::log(upper);
 }
 

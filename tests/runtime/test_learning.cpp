@@ -308,8 +308,7 @@ TEST_CASE("sampled gradient through a branch matches the exact gradient", "[lear
     for (std::size_t b = 0; b < k; ++b) {
       const double e = std::exp(a[b] - m);
       all += e;
-      if (2 * b >= k) upper += e;                          // bins wholly above 0.5
-      else if (2 * b + 1 == k) upper += 0.5 * e;           // the middle bin of an odd count
+      upper += ces_test::share_above_half(b, k) * e;
     }
     return -std::log(upper / all);
   };
@@ -355,8 +354,7 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
       for (std::size_t b = 0; b < fa_histogram_bins; ++b) {
         const double e = std::exp(block[b] - m);
         all += e;
-        // The share of bin b above 0.5: the middle bin of an odd count is split in half.
-        const double above = 2 * b >= fa_histogram_bins ? 1.0 : 2 * b + 1 == fa_histogram_bins ? 0.5 : 0.0;
+        const double above = ces_test::share_above_half(b, fa_histogram_bins);
         part += e * (d == 0 ? above : 1.0 - above);
       }
       p *= part / all;
