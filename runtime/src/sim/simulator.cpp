@@ -496,7 +496,7 @@ struct simulator::impl {
       if (hold) return;
       // The first minutes are a gesture session: the robot stays home and the dispatcher's
       // requests come and go in front of the camera (the paper's "few minutes worth of data").
-      // Back home, another minute of it before the next request is taken: gestures seen only
+      // Back home, two more minutes of it before the next request is taken: gestures seen only
       // in the first session are forgotten over the hours of blank frames on the trips.
       if (t < guide_session_until) return;
       if (at_home() && ph == phase::request) {
@@ -540,11 +540,10 @@ struct simulator::impl {
     for (const person_state& q : people)
       people_near = people_near || (dir * (q.y - pose.y) > -0.5 && std::fabs(q.y - pose.y) < 4.0);
     vec2 aim = goal;
-    if (std::fabs(goal.y - pose.y) > 2.0 && !people_near) {
+    if (std::fabs(goal.y - pose.y) > 2.0) {
       const double y_ahead = pose.y + dir * 1.5;
-      aim = {goal.x + guide_weave_amplitude * std::sin(2 * pi * y_ahead / guide_weave_wavelength), y_ahead};
-    } else if (std::fabs(goal.y - pose.y) > 2.0) {
-      aim = {goal.x, pose.y + dir * 1.5};
+      const double weave = people_near ? 0.0 : std::sin(2 * pi * y_ahead / guide_weave_wavelength);
+      aim = {goal.x + guide_weave_amplitude * weave, y_ahead};
     }
     const double diff = wrap_pi(std::atan2(aim.y - pose.y, aim.x - pose.x) - pose.theta);
     cmd_omega = std::clamp(1.5 * diff, -R.max_rot_vel, R.max_rot_vel);
