@@ -207,11 +207,15 @@ void multiply_kde_ces(benchmark::State& state) {
 // likelihood's samples (Silverman's bandwidth; linear binning onto 512 grid points, convolved
 // with the kernel cut at 4 bandwidths), interpolated at the prior's samples; those weights
 // normalised, then systematic resampling back to N.
-void kde_multiply(const std::vector<double>& x, const std::vector<double>& y,
-                  std::vector<double>& out, std::mt19937_64& rng) {
-  const std::size_t n = y.size(), M = 512;
-  double mean = 0.0, sq = 0.0, lo = y[0], hi = y[0];
-  for (double e : y) {
+// The range of v and Silverman's rule-of-thumb bandwidth (1.06 sd n^-1/5, at least `floor`):
+// what both hand-written density baselines start from.
+struct sample_spread {
+  double lo, hi, h;
+};
+sample_spread silverman_spread(const std::vector<double>& v, double floor) {
+  const std::size_t n = v.size();
+  double mean = 0.0, sq = 0.0, lo = v[0], hi = v[0];
+  for (double e : v) {
     mean += e;
     sq += e * e;
     lo = std::min(lo, e);
@@ -219,7 +223,13 @@ void kde_multiply(const std::vector<double>& x, const std::vector<double>& y,
   }
   mean /= double(n);
   const double sd = std::sqrt(std::max(sq / double(n) - mean * mean, 0.0));
-  const double h = std::max(1.06 * sd * std::pow(double(n), -0.2), 1e-12);
+  return {lo, hi, std::max(1.06 * sd * std::pow(double(n), -0.2), floor)};
+}
+
+void kde_multiply(const std::vector<double>& x, const std::vector<double>& y,
+                  std::vector<double>& out, std::mt19937_64& rng) {
+  const std::size_t n = y.size(), M = 512;
+  auto [lo, hi, h] = silverman_spread(y, 1e-12);
   lo -= 4 * h;
   hi += 4 * h;
   const double dx = (hi - lo) / double(M - 1);
@@ -660,16 +670,7 @@ struct mail_baseline_state {
   }
   // Histogram density of `s` (bins of Silverman's width), evaluated at each of `at` into dens.
   void density(const std::vector<double>& s, const std::vector<double>& at) {
-    double mean = 0.0, sq = 0.0, lo = s[0], hi = s[0];
-    for (double e : s) {
-      mean += e;
-      sq += e * e;
-      lo = std::min(lo, e);
-      hi = std::max(hi, e);
-    }
-    mean /= double(N);
-    const double sd = std::sqrt(std::max(sq / double(N) - mean * mean, 0.0));
-    const double h = std::max(1.06 * sd * std::pow(double(N), -0.2), 1e-9);
+    const auto [lo, hi, h] = silverman_spread(s, 1e-9);
     const std::size_t nb = std::min<std::size_t>(std::size_t((hi - lo) / h) + 1, 4096);
     hist.assign(nb, 0.0);
     for (double e : s) hist[std::min(nb - 1, std::size_t((e - lo) / h))] += 1.0;
