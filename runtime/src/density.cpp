@@ -23,6 +23,9 @@ constexpr std::size_t exact_window = 32;
 
 struct weighted_stats {
   double mean = 0.0, sd = 0.0, iqr = 0.0, n_eff = 1.0, min = 0.0, max = 0.0;
+  // The exact windows of points below or above every sample: the `exact_window` smallest and
+  // half as many largest samples as (value, index), ascending (pairs, so ties are ordered).
+  std::vector<std::pair<double, std::uint32_t>> lowest, highest;
 };
 
 // The smallest value whose cumulative weight, in ascending order of value, reaches `target`:
@@ -48,99 +51,144 @@ double weighted_quantile(std::vector<std::pair<double, double>>& vw, double targ
   return vw[lo].first;
 }
 
-// Weighted quantiles without sorting every sample: the samples are counted into equal bins over
-// [min, max] (the bin index is monotone in the value, so the sorted order is the bins' order),
-// the bin where the cumulative weight reaches each target is found from the bins' sums, and
-// only that bin's samples are selected exactly. The result is what a full sort would give.
-// w null: every sample weighs 1 (and the targets are counts).
-template <std::size_t K>
-std::array<double, K> quantiles(const double* v, const double* w, std::size_t n, double mn,
-                                double mx, const std::array<double, K>& target) {
-  std::array<double, K> q;
-  if (!(mx > mn)) {
-    q.fill(mn);
-    return q;
-  }
-  const std::size_t bins = std::clamp<std::size_t>(n / 16, 1, 4096);
-  const double scale = static_cast<double>(bins) / (mx - mn);
-  auto bin_of = [&](double x) {
-    const double p = (x - mn) * scale;
-    return p >= static_cast<double>(bins - 1) ? bins - 1 : static_cast<std::size_t>(p);
-  };
-  std::vector<double> mass(bins, 0.0);
-  for (std::size_t i = 0; i < n; ++i) mass[bin_of(v[i])] += w ? w[i] : 1.0;
-  std::array<std::size_t, K> at;
-  std::array<double, K> before;
-  for (std::size_t k = 0; k < K; ++k) {
-    double cum = 0.0;
-    std::size_t b = 0, last = 0;
-    for (; b < bins; ++b) {
-      if (mass[b] > 0.0) last = b;
-      if (cum + mass[b] >= target[k] && mass[b] > 0.0) break;
-      cum += mass[b];
-    }
-    if (b == bins) { // the target exceeds the total by rounding: the largest sample
-      b = last;
-      cum -= mass[b];
-    }
-    at[k] = b;
-    before[k] = cum;
-  }
-  std::array<std::vector<std::pair<double, double>>, K> members;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t b = bin_of(v[i]);
-    for (std::size_t k = 0; k < K; ++k)
-      if (b == at[k]) members[k].push_back({v[i], w ? w[i] : 1.0});
-  }
-  for (std::size_t k = 0; k < K; ++k) q[k] = weighted_quantile(members[k], target[k] - before[k]);
-  return q;
-}
+// A non-negative position as an index: through a signed conversion, one instruction, where a
+// conversion to size_t is a compare, a branch and two conversions on x86-64 without AVX-512
+// (it was a sixth of the quartiles' time).
+inline std::size_t index_of(double pos) { return static_cast<std::size_t>(static_cast<std::int64_t>(pos)); }
 
-// The smallest and largest value. A function of its own: inlined into stats_of, GCC 12 packed the
-// two into one vector kept on the stack, a store and a load per sample.
-[[gnu::noinline]] std::pair<double, double> extremes(const double* v, std::size_t n) {
-  double mn = v[0], mx = v[0];
-  for (std::size_t i = 1; i < n; ++i) {
-    mn = std::min(mn, v[i]);
-    mx = std::max(mx, v[i]);
-  }
-  return {mn, mx};
-}
-
-// Mean, sd, effective size and extremes in sample order; the quartiles by selection. w is
-// normalised (null: all equal).
-weighted_stats stats_of(const double* v, const double* w, std::size_t n) {
-  weighted_stats s;
-  std::tie(s.min, s.max) = extremes(v, n);
-  double sum = 0.0;
+// The smallest value, the largest and the sum of the values (w null) or of w·v, w and w² (the
+// pass the mean needs anyway, so the extremes cost no pass of their own). A function of its own:
+// inlined into stats_of, GCC 12 packed min and max into one vector kept on the stack, a store
+// and a load per sample.
+struct first_sums {
+  double mn, mx, sum, sw, sw2;
+};
+[[gnu::noinline]] first_sums extremes_and_sums(const double* v, const double* w, std::size_t n) {
+  double mn = v[0], mx = v[0], sum = 0.0;
   if (!w) {
-    for (std::size_t i = 0; i < n; ++i) sum += v[i];
-    s.mean = sum / static_cast<double>(n);
-    double var = 0.0;
-    for (std::size_t i = 0; i < n; ++i) var += (v[i] - s.mean) * (v[i] - s.mean);
-    s.sd = std::sqrt(std::max(0.0, var / static_cast<double>(n)));
-    s.n_eff = static_cast<double>(n);
-    // Quartile p is the sample at sorted position ceil(p n) - 1, the first whose count
-    // reaches ceil(p n).
-    const double nd = static_cast<double>(n);
-    const auto q = quantiles<2>(v, nullptr, n, s.min, s.max,
-                                {std::max(1.0, std::ceil(0.25 * nd)), std::max(1.0, std::ceil(0.75 * nd))});
-    s.iqr = q[1] - q[0];
-    return s;
+    for (std::size_t i = 0; i < n; ++i) {
+      mn = std::min(mn, v[i]);
+      mx = std::max(mx, v[i]);
+      sum += v[i];
+    }
+    return {mn, mx, sum, 0.0, 0.0};
   }
   double sw = 0.0, sw2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    mn = std::min(mn, v[i]);
+    mx = std::max(mx, v[i]);
     sum += w[i] * v[i];
     sw += w[i];
     sw2 += w[i] * w[i];
   }
-  s.mean = sum / sw;
+  return {mn, mx, sum, sw, sw2};
+}
+
+// Mean, sd and effective size in sample order; the weighted quartiles and the extreme windows
+// without sorting every sample. w is normalised (null: all equal).
+//
+// The samples are counted into equal bins over [min, max] in the variance's pass (the bin index
+// is monotone in the value, so the sorted order is the bins' order); the bin where the cumulative
+// weight reaches each quartile is found from the bins' sums, and so are the lowest bins holding
+// the `exact_window` smallest samples and the highest holding the exact_window / 2 largest. One
+// more pass collects the samples of those few bins; the quartiles are selected exactly in their
+// bin and the extremes sorted from theirs, so every result is what a full sort would give.
+weighted_stats stats_of(const double* v, const double* w, std::size_t n) {
+  weighted_stats s;
+  const first_sums f = extremes_and_sums(v, w, n);
+  s.min = f.mn;
+  s.max = f.mx;
+  const double nd = static_cast<double>(n);
+  double sw = nd;
+  std::array<double, 2> target;
+  if (!w) {
+    s.mean = f.sum / nd;
+    s.n_eff = nd;
+    // Quartile p is the sample at sorted position ceil(p n) - 1, the first whose count reaches
+    // ceil(p n).
+    target = {std::max(1.0, std::ceil(0.25 * nd)), std::max(1.0, std::ceil(0.75 * nd))};
+  } else {
+    sw = f.sw;
+    s.mean = f.sum / sw;
+    s.n_eff = sw * sw / f.sw2;
+    target = {0.25 * sw, 0.75 * sw};
+  }
+  const std::size_t m_lo = std::min(n, exact_window), m_hi = std::min(n, exact_window / 2);
+  if (!(s.max > s.min)) { // all equal: no bins; the extremes are the first and last indices
+    double var = 0.0;
+    for (std::size_t i = 0; i < n; ++i) var += (w ? w[i] : 1.0) * (v[i] - s.mean) * (v[i] - s.mean);
+    s.sd = std::sqrt(std::max(0.0, var / sw));
+    for (std::size_t i = 0; i < m_lo; ++i) s.lowest.push_back({v[i], static_cast<std::uint32_t>(i)});
+    for (std::size_t i = n - m_hi; i < n; ++i) s.highest.push_back({v[i], static_cast<std::uint32_t>(i)});
+    return s;
+  }
+  const std::size_t bins = std::clamp<std::size_t>(n / 16, 1, 4096);
+  const double mn = s.min, scale = static_cast<double>(bins) / (s.max - s.min);
+  auto bin_of = [&](double x) {
+    const double p = (x - mn) * scale;
+    return p >= static_cast<double>(bins - 1) ? bins - 1 : index_of(p);
+  };
+  // Counts (the extremes) and, with unequal weights, masses (the quartiles; with equal weights
+  // the counts are the masses, exactly).
+  std::vector<std::uint32_t> count(bins, 0);
+  std::vector<double> mass;
   double var = 0.0;
-  for (std::size_t i = 0; i < n; ++i) var += w[i] * (v[i] - s.mean) * (v[i] - s.mean);
+  if (!w) {
+    for (std::size_t i = 0; i < n; ++i) {
+      var += (v[i] - s.mean) * (v[i] - s.mean);
+      ++count[bin_of(v[i])];
+    }
+  } else {
+    mass.assign(bins, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      var += w[i] * (v[i] - s.mean) * (v[i] - s.mean);
+      const std::size_t b = bin_of(v[i]);
+      ++count[b];
+      mass[b] += w[i];
+    }
+  }
   s.sd = std::sqrt(std::max(0.0, var / sw));
-  s.n_eff = sw * sw / sw2;
-  const auto q = quantiles<2>(v, w, n, s.min, s.max, {0.25 * sw, 0.75 * sw});
-  s.iqr = q[1] - q[0];
+  auto mass_of = [&](std::size_t b) { return w ? mass[b] : static_cast<double>(count[b]); };
+
+  // Each bin's role in the collecting pass: bit k, it holds quartile k; bit 2, it is among the
+  // lowest bins; bit 3, among the highest.
+  std::vector<std::uint8_t> role(bins, 0);
+  std::array<double, 2> before;
+  for (std::size_t k = 0; k < 2; ++k) {
+    double cum = 0.0;
+    std::size_t b = 0, last = 0;
+    for (; b < bins; ++b) {
+      const double m = mass_of(b);
+      if (m > 0.0) last = b;
+      if (cum + m >= target[k] && m > 0.0) break;
+      cum += m;
+    }
+    if (b == bins) { // the target exceeds the total by rounding: the largest sample
+      b = last;
+      cum -= mass_of(b);
+    }
+    role[b] |= std::uint8_t(1u << k);
+    before[k] = cum;
+  }
+  for (std::size_t b = 0, seen = 0; seen < m_lo; seen += count[b++]) role[b] |= 4;
+  for (std::size_t b = bins, seen = 0; seen < m_hi; seen += count[--b]) role[b - 1] |= 8;
+  std::array<std::vector<std::pair<double, double>>, 2> members;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t r = role[bin_of(v[i])];
+    if (r == 0) continue;
+    const std::pair<double, std::uint32_t> vi{v[i], static_cast<std::uint32_t>(i)};
+    if (r & 1) members[0].push_back({v[i], w ? w[i] : 1.0});
+    if (r & 2) members[1].push_back({v[i], w ? w[i] : 1.0});
+    if (r & 4) s.lowest.push_back(vi);
+    if (r & 8) s.highest.push_back(vi);
+  }
+  const double q0 = weighted_quantile(members[0], target[0] - before[0]);
+  const double q1 = weighted_quantile(members[1], target[1] - before[1]);
+  s.iqr = q1 - q0;
+  std::partial_sort(s.lowest.begin(), s.lowest.begin() + std::ptrdiff_t(m_lo), s.lowest.end());
+  s.lowest.resize(m_lo);
+  std::sort(s.highest.begin(), s.highest.end());
+  s.highest.erase(s.highest.begin(), s.highest.end() - std::ptrdiff_t(m_hi));
   return s;
 }
 
@@ -179,6 +227,16 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   const double* w = w_.empty() ? nullptr : w_.data();
   const weighted_stats s = stats_of(values, w, n);
   h_ = silverman(s);
+  // The exact windows below and above every sample, with their log weights (taken once here,
+  // not per term and query).
+  auto window_of = [this](const std::vector<std::pair<double, std::uint32_t>>& from, exact_set& to) {
+    for (const auto& [v, i] : from) {
+      to.c.push_back(v);
+      to.lw.push_back(log_weight(i)); // log(0) = -inf: a zero weight adds nothing
+    }
+  };
+  window_of(s.lowest, below_all_);
+  window_of(s.highest, above_all_);
 
   // Binned estimate on [min - 8h, max + 8h].
   min_ = s.min;
@@ -201,7 +259,7 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   const double equal = 1.0 / static_cast<double>(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double pos = (values[i] - lo_) * inv_delta_;
-    std::size_t b = std::min(g - 2, static_cast<std::size_t>(pos)); // = cell_of(values[i])
+    std::size_t b = std::min(g - 2, index_of(pos)); // = cell_of(values[i]); pos > 0
     ++counts_[b];
     const double f = std::clamp(pos - static_cast<double>(b), 0.0, 1.0);
     const double wi = w ? w[i] : equal;
@@ -230,7 +288,7 @@ std::size_t kde1d::cell_of(double x) const {
   if (!(x > lo_)) return 0;
   const double pos = (x - lo_) * inv_delta_;
   const std::size_t last = grid_.size() - 2;
-  return pos >= static_cast<double>(last) ? last : std::min(last, static_cast<std::size_t>(pos));
+  return pos >= static_cast<double>(last) ? last : std::min(last, index_of(pos));
 }
 
 void kde1d::build_cells() const {
@@ -246,32 +304,6 @@ void kde1d::build_cells() const {
       cell_index_[at] = static_cast<std::uint32_t>(i);
       cell_value_[at] = values_[i];
     }
-  });
-}
-
-void kde1d::build_extremes() const {
-  std::call_once(extremes_once_, [this] {
-    // The cells holding the 32 smallest and the 16 largest samples, from the counts; one pass
-    // collects the samples up to a threshold one cell wider (a superset still holds the
-    // nearest, and comparing values is cheaper than computing every sample's cell), then the
-    // nearest are kept.
-    const std::size_t n = values_.size(), g = grid_.size();
-    const std::size_t m_lo = std::min(n, exact_window), m_hi = std::min(n, exact_window / 2);
-    std::size_t c_lo = 0, seen = counts_[0];
-    while (seen < m_lo) seen += counts_[++c_lo];
-    std::size_t c_hi = g - 1;
-    seen = counts_[c_hi];
-    while (seen < m_hi) seen += counts_[--c_hi];
-    const double t_lo = lo_ + static_cast<double>(c_lo + 2) * delta_;
-    const double t_hi = lo_ + (static_cast<double>(c_hi) - 1.0) * delta_;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (values_[i] <= t_lo) below_all_.push_back({values_[i], static_cast<std::uint32_t>(i)});
-      if (values_[i] >= t_hi) above_all_.push_back({values_[i], static_cast<std::uint32_t>(i)});
-    }
-    std::sort(below_all_.begin(), below_all_.end());
-    below_all_.resize(m_lo);
-    std::sort(above_all_.begin(), above_all_.end());
-    above_all_.erase(above_all_.begin(), above_all_.end() - std::ptrdiff_t(m_hi));
   });
 }
 
@@ -296,13 +328,13 @@ void kde1d::build_sorted() const {
   });
 }
 
-// log of sum_i w_i N(x; c_i, h) over the m centres c (value, original index).
-double kde1d::exact_terms(double x, const std::pair<double, std::uint32_t>* c, std::size_t m) const {
+// log of sum_j exp(lw_j) N(x; c_j, h) over the m centres c with log weights lw.
+double kde1d::exact_terms(double x, const double* c, const double* lw, std::size_t m) const {
   double terms[exact_window];
   double top = neg_inf;
   for (std::size_t j = 0; j < m; ++j) {
-    const double z = (x - c[j].first) / h_;
-    terms[j] = log_weight(c[j].second) - 0.5 * z * z;
+    const double z = (x - c[j]) / h_;
+    terms[j] = lw[j] - 0.5 * z * z;
     top = std::max(top, terms[j]);
   }
   if (top == neg_inf) return neg_inf;
@@ -313,12 +345,33 @@ double kde1d::exact_terms(double x, const std::pair<double, std::uint32_t>* c, s
   return top + std::log(sum) - std::log(h_) - log_sqrt_2pi;
 }
 
+// exact_terms for x at or below every sample with equal weights, the commonest exact query
+// (the far tails of multiply_kde: 32 exps were most of its time), with the same result.
+// Rounding is monotone, so the computed terms do not increase along the ascending window: the
+// first is the largest, and once one falls below e^-37 of it so do all after it. The sum starts
+// at exp(0) = 1, and adding less than 2^-53 (e^-37 = 8.5e-17) to a number of at least 1 leaves it
+// unchanged, so stopping there gives the very sum that skipping only terms below e^-50 gives.
+double kde1d::exact_below(double x) const {
+  const double* c = below_all_.c.data();
+  const std::size_t m = below_all_.c.size();
+  const double z0 = (x - c[0]) / h_;
+  const double top = log_w_equal_ - 0.5 * z0 * z0;
+  double sum = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double z = (x - c[j]) / h_;
+    const double d = (log_w_equal_ - 0.5 * z * z) - top;
+    if (d < -37.0) break;
+    sum += std::exp(d);
+  }
+  return top + std::log(sum) - std::log(h_) - log_sqrt_2pi;
+}
+
 double kde1d::log_density_exact(double x) const {
   // The centres of the sorted window [pos - 16, pos + 16) (clipped at the ends), pos being the
   // number of centres below x.
-  build_extremes();
-  if (!(x > min_)) return exact_terms(x, below_all_.data(), below_all_.size());
-  if (x > max_) return exact_terms(x, above_all_.data(), above_all_.size());
+  if (!(x > min_))
+    return w_.empty() ? exact_below(x) : exact_terms(x, below_all_.c.data(), below_all_.lw.data(), below_all_.c.size());
+  if (x > max_) return exact_terms(x, above_all_.c.data(), above_all_.lw.data(), above_all_.c.size());
   build_cells();
   // Between the extremes (a gap between clusters): pos from the cells, since every sample of
   // a cell below x's cell is below x and every one of a cell above is above it.
@@ -349,7 +402,14 @@ double kde1d::log_density_exact(double x) const {
     upper.resize(above);
   }
   lower.insert(lower.end(), upper.begin(), upper.end());
-  return exact_terms(x, lower.data(), lower.size());
+  thread_local std::vector<double> centre, lw;
+  centre.clear();
+  lw.clear();
+  for (const auto& [v, i] : lower) {
+    centre.push_back(v);
+    lw.push_back(log_weight(i));
+  }
+  return exact_terms(x, centre.data(), lw.data(), centre.size());
 }
 
 void kde1d::responsibilities(double x, std::uint32_t* cols, double* r) const {
@@ -378,7 +438,7 @@ double kde1d::log_density(double x) const {
   if (std::isnan(x)) return neg_inf;
   if (x > lo_ && x < hi_) {
     const double pos = (x - lo_) * inv_delta_;
-    const std::size_t b = std::min(grid_.size() - 2, static_cast<std::size_t>(pos));
+    const std::size_t b = std::min(grid_.size() - 2, index_of(pos)); // pos > 0
     const double f = pos - static_cast<double>(b);
     const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;
     if (d > 1e-8 * peak_) return std::log(d);
@@ -390,43 +450,62 @@ void kde1d::log_density(const double* x, std::size_t n, double* out) const {
   for (std::size_t i = 0; i < n; ++i) out[i] = log_density(x[i]);
 }
 
-double kde1d::relative_density(const double* x, std::size_t n, double* out) const {
-  // Binned densities where they serve, log densities of the rest kept aside.
-  std::vector<std::uint32_t> tail;
-  std::vector<double> tail_log;
-  const double floor = 1e-8 * peak_;
+double kde1d::relative_density(const double* x, std::size_t n, double* out, double* total) const {
+  // First the binned densities, in a loop without calls (with the exact evaluation inside it,
+  // GCC kept the running maximum in memory); a tail point is marked by -1 (densities are >= 0)
+  // and evaluated in log space afterwards.
+  const double floor = 1e-8 * peak_, lo = lo_, hi = hi_, inv_delta = inv_delta_;
+  const double* grid = grid_.data();
   const std::size_t last = grid_.size() - 2;
-  double dmax = 0.0, lmax = neg_inf;
+  double dmax = 0.0;
+  std::size_t tails = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = x[i];
-    if (xi > lo_ && xi < hi_) {
-      const double pos = (xi - lo_) * inv_delta_;
-      const std::size_t b = std::min(last, static_cast<std::size_t>(pos));
+    double d = -1.0;
+    if (xi > lo && xi < hi) {
+      const double pos = (xi - lo) * inv_delta;
+      const std::size_t b = std::min(last, index_of(pos)); // pos > 0
       const double f = pos - static_cast<double>(b);
-      const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;
-      if (d > floor) {
-        out[i] = d;
-        dmax = std::max(dmax, d);
-        continue;
-      }
+      const double g = grid[b] * (1.0 - f) + grid[b + 1] * f;
+      if (g > floor) d = g;
     }
-    out[i] = 0.0;
-    const double l = std::isnan(xi) ? neg_inf : log_density_exact(xi);
-    tail.push_back(static_cast<std::uint32_t>(i));
-    tail_log.push_back(l);
-    lmax = std::max(lmax, l);
+    out[i] = d;
+    dmax = std::max(dmax, d);
+    tails += d < 0.0;
+  }
+  std::vector<double> tail_log; // in the order of the points
+  double lmax = neg_inf;
+  if (tails) {
+    tail_log.reserve(tails);
+    for (std::size_t i = 0; i < n; ++i)
+      if (out[i] < 0.0) {
+        const double l = std::isnan(x[i]) ? neg_inf : log_density_exact(x[i]);
+        tail_log.push_back(l);
+        lmax = std::max(lmax, l);
+      }
   }
   const double ld = dmax > 0.0 ? std::log(dmax) : neg_inf;
   const double top = std::max(ld, lmax);
   if (top == neg_inf) return neg_inf;
+  // The weights, and their sum in the order of the points when asked for (the caller's
+  // normalisation, without a pass of its own).
+  double sum = 0.0;
+  std::size_t j = 0;
   if (top == ld) {
     const double inv = 1.0 / dmax;
-    for (std::size_t i = 0; i < n; ++i) out[i] *= inv;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = out[i] < 0.0 ? std::exp(tail_log[j++] - top) : out[i] * inv;
+      out[i] = v;
+      sum += v;
+    }
   } else { // a tail density is the largest (all are tiny): every one through log space
-    for (std::size_t i = 0; i < n; ++i)
-      if (out[i] > 0.0) out[i] = std::exp(std::log(out[i]) - top);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = std::exp((out[i] < 0.0 ? tail_log[j++] : std::log(out[i])) - top);
+      out[i] = v;
+      sum += v;
+    }
   }
-  for (std::size_t j = 0; j < tail.size(); ++j) out[tail[j]] = std::exp(tail_log[j] - top);
+  if (total) *total = sum;
   return top;
 }
 

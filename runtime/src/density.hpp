@@ -10,7 +10,7 @@
 // Nothing is sorted up front (a sort made the estimate O(N log N) and was most of multiply's
 // time): the quartiles come from a histogram and a selection in the one bin that holds each; the
 // exact window of a point below or above every sample (most tail queries) is the 32 smallest or
-// 16 largest samples, found once from the cells' counts; a point in a gap between samples finds
+// 16 largest samples, collected from the same histogram; a point in a gap between samples finds
 // its window in the samples bucketed by cell (a counting sort, built on the first such query);
 // only the responsibilities of learning, which need every centre in order, sort (within the
 // cells, on their first call). The lazy parts are built under std::call_once, so concurrent
@@ -41,8 +41,9 @@ public:
   void log_density(const double* x, std::size_t n, double* out) const;
   // out[i] = density(x[i]) / exp(L), L = the largest log density among the x (returned; -inf
   // when every density is 0): Bayes-update weights without a log and an exp per point where the
-  // binned density serves (the exact tails still go through log space).
-  double relative_density(const double* x, std::size_t n, double* out) const;
+  // binned density serves (the exact tails still go through log space). total (optional, and
+  // only set when L > -inf) receives the sum of out[0..n) in index order.
+  double relative_density(const double* x, std::size_t n, double* out, double* total = nullptr) const;
   // The kernel responsibilities at x of the `window` nearest centres: cols receive the centres'
   // indices in the original sample order, r their normalised shares.
   void responsibilities(double x, std::uint32_t* cols, double* r) const;
@@ -56,9 +57,9 @@ private:
   double log_density_exact(double x) const;
   double log_weight(std::uint32_t i) const { return w_.empty() ? log_w_equal_ : std::log(w_[i]); }
   std::size_t cell_of(double x) const;
-  double exact_terms(double x, const std::pair<double, std::uint32_t>* c, std::size_t m) const;
+  double exact_terms(double x, const double* c, const double* lw, std::size_t m) const;
+  double exact_below(double x) const;
   void build_cells() const;
-  void build_extremes() const;
   void build_sorted() const;
   double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, inv_delta_ = 1.0, peak_ = 0.0, min_ = 0.0,
          max_ = 0.0;
@@ -70,10 +71,12 @@ private:
   mutable std::once_flag cells_once_;
   mutable std::vector<std::uint32_t> cell_start_, cell_index_;
   mutable std::vector<double> cell_value_;
-  // Lazy: the exact window of every x below all samples (the 32 smallest) and above all of them
-  // (the 16 largest), as (value, original index) in ascending order: most tail queries.
-  mutable std::once_flag extremes_once_;
-  mutable std::vector<std::pair<double, std::uint32_t>> below_all_, above_all_;
+  // The exact window of every x below all samples (the 32 smallest) and above all of them (the
+  // 16 largest): centres in ascending order and their log weights. Most tail queries.
+  struct exact_set {
+    std::vector<double> c, lw;
+  };
+  exact_set below_all_, above_all_;
   // Lazy: every centre sorted (responsibilities).
   mutable std::once_flag sorted_once_;
   mutable std::vector<double> centres_, log_w_; // sorted by centre

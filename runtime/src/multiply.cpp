@@ -173,18 +173,33 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   }
   // y is known by its samples only: its kernel density estimate, whose relative densities are
   // the weights directly (no log and exp per sample where the binned estimate serves).
+  // normalize() and effective_sample_size() are fused into the passes that produce the weights:
+  // the same sums in the same order, two passes over the weights fewer.
   const std::size_t n = x.size();
   const kde1d k(y.values().data(), y.weights().empty() ? nullptr : y.weights().data(), y.size());
   std::vector<double> w(n);
-  bool ok = k.relative_density(x.values().data(), n, w.data()) > neg_inf;
-  if (ok && !x.weights().empty())
-    for (std::size_t i = 0; i < n; ++i) w[i] *= x.weights()[i];
-  ok = ok && normalize(w) &&
-       effective_sample_size(w, n) >= config().multiply_min_ess * static_cast<double>(n);
+  double sum = 0.0, ess = 0.0;
+  bool ok = k.relative_density(x.values().data(), n, w.data(), &sum) > neg_inf;
+  if (ok && !x.weights().empty()) {
+    sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += (w[i] *= x.weights()[i]);
+  }
+  ok = ok && sum > 0.0 && std::isfinite(sum);
+  if (ok) {
+    const double inv = 1.0 / sum;
+    double s = 0.0, s2 = 0.0;
+    for (double& v : w) {
+      v *= inv;
+      s += v;
+      s2 += v * v;
+    }
+    ess = s2 > 0.0 ? s * s / s2 : 0.0;
+    ok = ess >= config().multiply_min_ess * static_cast<double>(n);
+  }
   if (ok) {
     scores_ptr scores;
     if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values(), &k));
-    return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores));
+    return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores), ess);
   }
   // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
   return grid_product(x, y, log_density_of(x), [&k](double v) { return k.log_density(v); });
