@@ -55,6 +55,55 @@ double weighted_quantile(std::vector<std::pair<double, double>>& vw, double targ
 // conversion to size_t is a compare, a branch and two conversions on x86-64 without AVX-512
 // (it was a sixth of the quartiles' time).
 inline std::size_t index_of(double pos) { return static_cast<std::size_t>(static_cast<std::int64_t>(pos)); }
+// And back, for the same reason (a size_t to double is a test and a branch more).
+inline double position_of(std::size_t b) { return static_cast<double>(static_cast<std::int64_t>(b)); }
+
+// Linear binning of the weighted samples onto the grid, and their count per cell. Functions of
+// their own here and below: inside the constructor and relative_density, with calls around the
+// loops, GCC kept loop values in memory.
+[[gnu::noinline]] void bin_samples(const double* v, const double* w, std::size_t n, double lo,
+                                   double inv_delta, std::size_t g, std::uint32_t* counts,
+                                   double* bins) {
+  const double equal = 1.0 / static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double pos = (v[i] - lo) * inv_delta;
+    const std::size_t b = std::min(g - 2, index_of(pos)); // = kde1d::cell_of(v[i]); pos > 0
+    ++counts[b];
+    const double f = std::clamp(pos - position_of(b), 0.0, 1.0);
+    const double wi = w ? w[i] : equal;
+    bins[b] += wi * (1.0 - f);
+    bins[b + 1] += wi * f;
+  }
+}
+
+// out[i] = the binned density at x[i] where it is above `floor`, else -1 (a tail point; densities
+// are >= 0). Returns the largest density (0 if none) and the number of tail points.
+struct binned_result {
+  double max;
+  std::size_t tails;
+};
+[[gnu::noinline]] binned_result binned_densities(const double* x, std::size_t n, double* out,
+                                                 const double* grid, std::size_t g, double lo,
+                                                 double hi, double inv_delta, double floor) {
+  const std::size_t last = g - 2;
+  double dmax = 0.0;
+  std::size_t tails = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = x[i];
+    double d = -1.0;
+    if (xi > lo && xi < hi) {
+      const double pos = (xi - lo) * inv_delta;
+      const std::size_t b = std::min(last, index_of(pos)); // pos > 0
+      const double f = pos - position_of(b);
+      const double dens = grid[b] * (1.0 - f) + grid[b + 1] * f;
+      if (dens > floor) d = dens;
+    }
+    out[i] = d;
+    dmax = std::max(dmax, d);
+    tails += d < 0.0;
+  }
+  return {dmax, tails};
+}
 
 // The smallest value, the largest and the sum of the values (w null) or of w·v, w and w² (the
 // pass the mean needs anyway, so the extremes cost no pass of their own). A function of its own:
@@ -256,16 +305,7 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   grid_.assign(g, 0.0); // sized first: cell_of() reads it
   std::vector<double> bins(g, 0.0);
   counts_.assign(g, 0);
-  const double equal = 1.0 / static_cast<double>(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double pos = (values[i] - lo_) * inv_delta_;
-    std::size_t b = std::min(g - 2, index_of(pos)); // = cell_of(values[i]); pos > 0
-    ++counts_[b];
-    const double f = std::clamp(pos - static_cast<double>(b), 0.0, 1.0);
-    const double wi = w ? w[i] : equal;
-    bins[b] += wi * (1.0 - f);
-    bins[b + 1] += wi * f;
-  }
+  bin_samples(values, w, n, lo_, inv_delta_, g, counts_.data(), bins.data());
   const std::size_t taps = std::min(g - 1, static_cast<std::size_t>(std::ceil(7.0 * h_ / delta_)));
   std::vector<double> kernel(taps + 1);
   const double norm = 1.0 / (h_ * std::sqrt(2.0 * M_PI));
@@ -439,7 +479,7 @@ double kde1d::log_density(double x) const {
   if (x > lo_ && x < hi_) {
     const double pos = (x - lo_) * inv_delta_;
     const std::size_t b = std::min(grid_.size() - 2, index_of(pos)); // pos > 0
-    const double f = pos - static_cast<double>(b);
+    const double f = pos - position_of(b);
     const double d = grid_[b] * (1.0 - f) + grid_[b + 1] * f;
     if (d > 1e-8 * peak_) return std::log(d);
   }
@@ -451,28 +491,9 @@ void kde1d::log_density(const double* x, std::size_t n, double* out) const {
 }
 
 double kde1d::relative_density(const double* x, std::size_t n, double* out, double* total) const {
-  // First the binned densities, in a loop without calls (with the exact evaluation inside it,
-  // GCC kept the running maximum in memory); a tail point is marked by -1 (densities are >= 0)
-  // and evaluated in log space afterwards.
-  const double floor = 1e-8 * peak_, lo = lo_, hi = hi_, inv_delta = inv_delta_;
-  const double* grid = grid_.data();
-  const std::size_t last = grid_.size() - 2;
-  double dmax = 0.0;
-  std::size_t tails = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = x[i];
-    double d = -1.0;
-    if (xi > lo && xi < hi) {
-      const double pos = (xi - lo) * inv_delta;
-      const std::size_t b = std::min(last, index_of(pos)); // pos > 0
-      const double f = pos - static_cast<double>(b);
-      const double g = grid[b] * (1.0 - f) + grid[b + 1] * f;
-      if (g > floor) d = g;
-    }
-    out[i] = d;
-    dmax = std::max(dmax, d);
-    tails += d < 0.0;
-  }
+  // First the binned densities (tail points marked), then the tails in log space.
+  const auto [dmax, tails] = binned_densities(x, n, out, grid_.data(), grid_.size(), lo_, hi_,
+                                              inv_delta_, 1e-8 * peak_);
   std::vector<double> tail_log; // in the order of the points
   double lmax = neg_inf;
   if (tails) {
