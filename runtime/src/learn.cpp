@@ -23,11 +23,16 @@ std::uint32_t input_row(const score_part& p, std::uint32_t t) {
   return p.table_row ? (*p.table_row)[t] : 0u;
 }
 
-// Keep at most max_parts, dropping the oldest (highest age) first.
+// Keep at most max_parts, dropping the oldest first: the most Bayes updates carried, and among
+// equally old parts the earliest evaluations. Ties used to keep list order, so an approximator
+// evaluated on an input that already carried max_parts parts of age 0 lost its own, fresh part:
+// it got no gradient at all (Table 1's netX, whose input newSonar piles up theta's parts).
 void bound_parts(sample_scores& s) {
   if (s.parts.size() <= max_parts) return;
-  std::stable_sort(s.parts.begin(), s.parts.end(),
-                   [](const score_part& a, const score_part& b) { return a.age < b.age; });
+  std::stable_sort(s.parts.begin(), s.parts.end(), [](const score_part& a, const score_part& b) {
+    if (a.age != b.age) return a.age < b.age;
+    return a.rec->serial > b.rec->serial;
+  });
   s.parts.resize(max_parts);
 }
 
@@ -76,6 +81,11 @@ score_part dense_part(const score_part& like, std::size_t n, std::vector<double>
 } // namespace
 
 bool want_scores() { return training(); }
+
+std::uint64_t next_record_serial() {
+  static std::uint64_t serial = 0;
+  return ++serial;
+}
 
 scores_ptr gather_scores(const scores_ptr& s, const std::vector<std::uint32_t>& idx) {
   if (!s) return nullptr;

@@ -3,6 +3,7 @@
 // the target goes through program code.
 #include "support.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -183,6 +184,60 @@ TEST_CASE("learning a Bayes filter's likelihood through multiply", "[learning][s
   INFO("mean absolute error before " << before << ", after " << after);
   CHECK(after < 0.5 * before);
   CHECK(after < 0.08);
+}
+
+TEST_CASE("an approximator evaluated on an input carrying many other evaluations' scores still learns",
+          "[learning]") {
+  // Table 1's netX reads newSonar, which carries the scores of many evaluations of netSonar. A
+  // value keeps at most 24 parts; the youngest are kept, and among equally young ones the newest
+  // evaluation, so the approximator that made the value always has its own part. (Ties used to
+  // keep list order, which dropped the appended newest part: netX got no gradient at all.)
+  ces_test::sampling s(200, 5);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> a(fa_name{"upstream"}, twoLayerNeuronet, 1, 1, 3);
+  fa<prob<double>, prob<int>> b(fa_name{"downstream"}, twoLayerNeuronet, 1, 2, 3);
+  prob<double> in = a.eval(std::vector<double>{0.3});
+  for (int k = 1; k < 30; ++k) in = in + a.eval(std::vector<double>{0.01 * k}); // 30 parts, all new
+  REQUIRE(in.scores());
+  CHECK(in.scores()->parts.size() == 24);
+  const prob<int> y = b.eval(in);
+  REQUIRE(y.scores());
+  const auto& parts = y.scores()->parts;
+  CHECK(parts.size() == 24);
+  CHECK(std::count_if(parts.begin(), parts.end(),
+                      [&](const detail::score_part& p) { return p.rec->owner.get() == &b.detail_state(); }) == 1);
+  const auto params = b.model().parameters();
+  const std::vector<double> before(params.begin(), params.end());
+  y.train(1);
+  const auto now = b.model().parameters();
+  CHECK(std::vector<double>(now.begin(), now.end()) != before);
+}
+
+TEST_CASE("a problock output that keeps its draws is a value rebuilt from itself: its scores age",
+          "[learning]") {
+  // An output's current draws start every evaluation; one that is not also an input and is left
+  // as it was carries its old scores forward like multiply()'s first operand: times 0.8, one
+  // update older, dropped after 16 (docs/learning.md, eligibility trace).
+  ces_test::sampling s(200, 6);
+  training_mode on;
+  fa<std::vector<double>, prob<double>> net(fa_name{"kept"}, twoLayerNeuronet, 1, 1, 3);
+  prob<double> out = net.eval(std::vector<double>{0.5});
+  prob<double> coin = UNIFORM1D(0.0, 1.0);
+  auto step = [&] {
+    problock(inputs(coin), outputs(out), [](double& c, double& o) {
+      if (c > 2.0) o = c; // never: every draw of out is carried on unchanged
+    });
+  };
+  step();
+  REQUIRE(out.scores());
+  REQUIRE(out.scores()->parts.size() == 1);
+  CHECK(out.scores()->parts[0].age == 1);
+  CHECK(out.scores()->parts[0].scale == 0.8);
+  for (int k = 1; k < 16; ++k) step();
+  REQUIRE(out.scores());
+  CHECK(out.scores()->parts[0].age == 16);
+  step();
+  CHECK(!out.scores()); // past the horizon: the dependence is gone
 }
 
 TEST_CASE("outside training mode train() records errors and changes nothing", "[learning]") {

@@ -53,8 +53,13 @@ struct fa_state {
   double learning_rate = 1e-3;  // config().learning_rate when the fa is made
 };
 
+// Evaluation order: each record gets the next number, so that when a value carries more parts
+// than it may keep, the newest evaluation's stays (see bound_parts in learn.cpp).
+std::uint64_t next_record_serial();
+
 // The inputs one evaluation of an approximator saw (rows x input_size, row-major).
 struct fa_record {
+  std::uint64_t serial = next_record_serial();
   std::shared_ptr<fa_state> owner;
   std::size_t rows = 1;
   std::vector<double> inputs;

@@ -26,6 +26,7 @@
 #include <ces/ops.hpp>
 #include <ces/prob.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <tuple>
@@ -132,6 +133,19 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
       }(),
       ...);
   ((out_src[J] = table.add(std::get<J>(outs))), ...);
+  // Every evaluation starts from a draw of each output's current value and may leave it as it
+  // was, so an output that is not also an input is a value rebuilt from itself: in an endless
+  // loop (Table 1's newSonar) its scores would pile up undecayed and crowd out fresh ones. They
+  // age like the scores multiply() carries forward (docs/learning.md, eligibility trace).
+  std::array<scores_ptr, sizeof...(Out)> aged_outputs;
+  for (std::size_t j = 0; j < out_src.size(); ++j) {
+    const int s = out_src[j];
+    const bool also_input = std::find(in_src.begin(), in_src.end(), s) != in_src.end();
+    const bool seen = std::find(out_src.begin(), out_src.begin() + j, s) != out_src.begin() + j;
+    if (also_input || seen || !*table.scores[s]) continue;
+    aged_outputs[j] = decay_scores(*table.scores[s]);
+    table.scores[s] = &aged_outputs[j];
+  }
 
   std::tuple<typename input_slot<std::remove_reference_t<In>>::type...> slots;
   std::tuple<std::vector<Out>...> results;
