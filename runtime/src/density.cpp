@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -74,6 +75,24 @@ inline double position_of(std::size_t b) { return static_cast<double>(static_cas
     bins[b] += wi * (1.0 - f);
     bins[b + 1] += wi * f;
   }
+}
+
+// y[a] += c * x[a] for a in [0, m), two lanes at a time by GCC's vector extension (at -O2 GCC 12
+// vectorises no loop of unknown length): the same product and sum per element as a scalar loop,
+// in the same order for each y[a], so the same bits. It was the constructor's dearest loop at
+// N = 1000 (the mail robot's), where the grid's convolution costs as much as the samples.
+void add_scaled(double* y, const double* x, double c, std::size_t m) {
+  using lanes = double __attribute__((vector_size(16)));
+  const lanes cc = {c, c};
+  std::size_t a = 0;
+  for (; a + 2 <= m; a += 2) {
+    lanes ya, xa;
+    std::memcpy(&ya, y + a, sizeof ya);
+    std::memcpy(&xa, x + a, sizeof xa);
+    ya += cc * xa;
+    std::memcpy(y + a, &ya, sizeof ya);
+  }
+  for (; a < m; ++a) y[a] += c * x[a];
 }
 
 // out[i] = the binned density at x[i] where it is above `floor`, else -1 (a tail point; densities
@@ -307,17 +326,19 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   counts_.assign(g, 0);
   bin_samples(values, w, n, lo_, inv_delta_, g, counts_.data(), bins.data());
   const std::size_t taps = std::min(g - 1, static_cast<std::size_t>(std::ceil(7.0 * h_ / delta_)));
-  std::vector<double> kernel(taps + 1);
+  // The kernel at offsets -taps .. taps (kernel[taps + d] for offset d), so that each bin's
+  // spread onto the grid reads it in order: an axpy, two lanes at a time.
+  std::vector<double> kernel(2 * taps + 1);
   const double norm = 1.0 / (h_ * std::sqrt(2.0 * M_PI));
   for (std::size_t l = 0; l <= taps; ++l) {
     const double z = static_cast<double>(l) * delta_ / h_;
-    kernel[l] = norm * std::exp(-0.5 * z * z);
+    kernel[taps + l] = kernel[taps - l] = norm * std::exp(-0.5 * z * z);
   }
   for (std::size_t b = 0; b < g; ++b) {
     if (bins[b] == 0.0) continue;
     const std::size_t a0 = b >= taps ? b - taps : 0;
     const std::size_t a1 = std::min(g - 1, b + taps);
-    for (std::size_t a = a0; a <= a1; ++a) grid_[a] += bins[b] * kernel[a > b ? a - b : b - a];
+    add_scaled(grid_.data() + a0, kernel.data() + (a0 + taps - b), bins[b], a1 - a0 + 1);
   }
   peak_ = *std::max_element(grid_.begin(), grid_.end());
 }
