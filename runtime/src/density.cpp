@@ -295,6 +295,7 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   const double* w = w_.empty() ? nullptr : w_.data();
   const weighted_stats s = stats_of(values, w, n);
   h_ = silverman(s);
+  log_h_ = std::log(h_); // once, not per exact query (the same value)
   // The exact windows below and above every sample, with their log weights (taken once here,
   // not per term and query).
   auto window_of = [this](const std::vector<std::pair<double, std::uint32_t>>& from, exact_set& to) {
@@ -403,7 +404,7 @@ double kde1d::exact_terms(double x, const double* c, const double* lw, std::size
   double sum = 0.0;
   for (std::size_t j = 0; j < m; ++j)
     if (terms[j] - top > -50.0) sum += std::exp(terms[j] - top);
-  return top + std::log(sum) - std::log(h_) - log_sqrt_2pi;
+  return top + std::log(sum) - log_h_ - log_sqrt_2pi;
 }
 
 // exact_terms for x at or below every sample with equal weights, the commonest exact query
@@ -424,7 +425,7 @@ double kde1d::exact_below(double x) const {
     if (d < -37.0) break;
     sum += std::exp(d);
   }
-  return top + std::log(sum) - std::log(h_) - log_sqrt_2pi;
+  return top + std::log(sum) - log_h_ - log_sqrt_2pi;
 }
 
 double kde1d::log_density_exact(double x) const {

@@ -61,6 +61,7 @@ private:
   double exact_below(double x) const;
   void build_cells() const;
   void build_sorted() const;
+  double log_h_ = 0.0;
   double h_ = 1.0, lo_ = 0.0, hi_ = 0.0, delta_ = 1.0, inv_delta_ = 1.0, peak_ = 0.0, min_ = 0.0,
          max_ = 0.0;
   std::vector<double> grid_;
