@@ -18,6 +18,18 @@ namespace {
 
 constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 
+// Divides the weights by their sum and returns their effective sample size, in the one pass.
+double normalise_with_ess(std::vector<double>& w, double sum) {
+  const double inv = 1.0 / sum;
+  double s = 0.0, s2 = 0.0;
+  for (double& v : w) {
+    v *= inv;
+    s += v;
+    s2 += v * v;
+  }
+  return s2 > 0.0 ? s * s / s2 : 0.0;
+}
+
 // exp(lw - max) normalised; false when every log weight is -inf. ess (optional) receives the
 // effective sample size of the result, computed in the normalising pass: the same sums in the
 // same order as normalize() and effective_sample_size(), one pass over the weights instead of
@@ -29,14 +41,8 @@ bool weights_from_logs(std::vector<double>& lw, double* ess = nullptr) {
   double sum = 0.0;
   for (double& v : lw) sum += (v = std::isnan(v) ? 0.0 : std::exp(v - m));
   if (!(sum > 0.0) || !std::isfinite(sum)) return false;
-  const double inv = 1.0 / sum;
-  double s = 0.0, s2 = 0.0;
-  for (double& v : lw) {
-    v *= inv;
-    s += v;
-    s2 += v * v;
-  }
-  if (ess) *ess = s2 > 0.0 ? s * s / s2 : 0.0;
+  const double e = normalise_with_ess(lw, sum);
+  if (ess) *ess = e;
   return true;
 }
 
@@ -186,14 +192,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   }
   ok = ok && sum > 0.0 && std::isfinite(sum);
   if (ok) {
-    const double inv = 1.0 / sum;
-    double s = 0.0, s2 = 0.0;
-    for (double& v : w) {
-      v *= inv;
-      s += v;
-      s2 += v * v;
-    }
-    ess = s2 > 0.0 ? s * s / s2 : 0.0;
+    ess = normalise_with_ess(w, sum);
     ok = ess >= config().multiply_min_ess * static_cast<double>(n);
   }
   if (ok) {
