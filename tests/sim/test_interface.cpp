@@ -402,3 +402,83 @@ TEST_CASE("interface: a hold-guided run keeps the robot at home while the dispat
   CHECK(shown > 240 / 2);
   ces::set_robot(nullptr);
 }
+
+namespace {
+// A guided run of `seconds` (the operator's first 600 s are the gesture session at home, then it
+// drives the requested trips): the heading sectors (eighths of the circle) the robot faced and
+// the range of x it covered while in the corridor between 3 and 9 m, clear of home and A.
+struct guided_route {
+  std::array<bool, 8> sectors{};
+  double x_min = 1e9, x_max = -1e9;
+};
+guided_route drive_guided(ces::sim_options o, double seconds) {
+  o.guide = ces::sim_options::guide_mode::on;
+  o.dispatcher = true;
+  ces::simulator& sim = install(o);
+  guided_route r;
+  std::array<double, 24> scan{};
+  std::array<double, 300> image{};
+  for (int k = 0; k < int(seconds * 2); ++k) {
+    GETSONAR(scan.data());
+    GETIMAGE(image.data());
+    const ces::pose2 p = sim.true_pose();
+    if (p.y > 3.0 && p.y < 9.0) {
+      const double t = std::fmod(std::fmod(p.theta, 2 * M_PI) + 2 * M_PI, 2 * M_PI);
+      r.sectors[std::min(7, int(t / (M_PI / 4)))] = true;
+      r.x_min = std::min(r.x_min, p.x);
+      r.x_max = std::max(r.x_max, p.x);
+    }
+  }
+  ces::set_robot(nullptr);
+  return r;
+}
+int count(const std::array<bool, 8>& s) {
+  return int(std::count(s.begin(), s.end(), true));
+}
+} // namespace
+
+TEST_CASE("interface: the guided operator turns the robot around every guide_turn_every metres") {
+  const guided_route plain = drive_guided(quiet_options(), 760);
+  ces::sim_options o = quiet_options();
+  o.guide_turn_every = 3.0;
+  const guided_route turning = drive_guided(o, 760);
+  // Weaving along the corridor the robot faces within about 0.5 rad of the axis: at most the
+  // two sectors either side of pi/2 (and of 3 pi/2 on the way back); turning, every sector.
+  CHECK(count(plain.sectors) <= 4);
+  CHECK(count(turning.sectors) == 8);
+}
+
+TEST_CASE(
+    "interface: the guided operator weaves guide_weave metres either side of the goal's line") {
+  const guided_route plain = drive_guided(quiet_options(), 700);
+  ces::sim_options o = quiet_options();
+  o.guide_weave = 0.8;
+  const guided_route wide = drive_guided(o, 700);
+  // The operator aims 1.5 m ahead at a point 0.45 m (default) or 0.8 m either side of the line;
+  // the path it drives swings about half as far (measured: 0.47 m and 0.83 m in all), in
+  // proportion to the aim.
+  INFO("plain " << plain.x_min << ".." << plain.x_max << ", wide " << wide.x_min << ".."
+                << wide.x_max);
+  const double plain_range = plain.x_max - plain.x_min, wide_range = wide.x_max - wide.x_min;
+  CHECK(plain_range > 0.3);
+  CHECK(plain_range < 0.6);
+  CHECK(wide_range > 1.5 * plain_range);
+}
+
+TEST_CASE(
+    "interface: the guided operator's options are checked, from sim_options and the environment") {
+  ces::sim_options o = quiet_options();
+  o.guide_weave = 2.0;
+  CHECK_THROWS_WITH(ces::simulator(ces::default_world(), o),
+                    Catch::Contains("weave 2 m is outside"));
+  o = quiet_options();
+  o.guide_turn_every = 0.5;
+  CHECK_THROWS_WITH(ces::simulator(ces::default_world(), o),
+                    Catch::Contains("neither 0 (off) nor at least 1 m"));
+  ::setenv("CES_GUIDE_TURN_EVERY", "five", 1);
+  CHECK_THROWS_WITH(ces::simulator(ces::default_world(), quiet_options()),
+                    Catch::Contains("CES_GUIDE_TURN_EVERY='five' is not a number"));
+  ::setenv("CES_GUIDE_TURN_EVERY", "4", 1);
+  CHECK_NOTHROW(ces::simulator(ces::default_world(), quiet_options()));
+  ::unsetenv("CES_GUIDE_TURN_EVERY");
+}

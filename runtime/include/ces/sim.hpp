@@ -151,6 +151,12 @@ struct sim_options {
   // at home, where the dispatcher's requests come and go — a gesture test session (the paper's
   // independently collected test images) for a trained program.
   enum class guide_mode { automatic, on, off, hold } guide = guide_mode::automatic;
+  // The guided operator's route (docs/simulator.md, "Guided training"): how far either side of
+  // the goal's line it weaves (m, 0 to 1.5; CES_GUIDE_WEAVE overrides), and every how many
+  // metres along the corridor it stops and turns the robot once around in place (0: only at the
+  // delivery points; otherwise at least 1 m; CES_GUIDE_TURN_EVERY overrides).
+  double guide_weave = 0.45;
+  double guide_turn_every = 0.0;
 };
 // The options the default simulator is created with (filled by the program wrapper).
 sim_options& default_sim_options();

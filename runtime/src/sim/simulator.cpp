@@ -33,6 +33,19 @@ constexpr double pi = 3.14159265358979323846;
 constexpr double two_pi = 2 * pi;
 constexpr double inf = std::numeric_limits<double>::infinity();
 
+// An option of the guided operator: the environment variable `env` when it is set (a number,
+// or ces::error naming it), otherwise the sim_options value.
+double guide_option(double value, const char* env, const char* option) {
+  const char* text = std::getenv(env);
+  if (!text || !*text) return value;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v))
+    throw error(
+        fmt::format("{}='{}' is not a number (it sets sim_options::{})", env, text, option));
+  return v;
+}
+
 double wrap_pi(double a) { // (-pi, pi]
   a = std::fmod(a, two_pi);
   if (a <= -pi) a += two_pi;
@@ -223,7 +236,9 @@ struct simulator::impl {
   double guide_pause_until = -inf;
   static constexpr double guide_gesture_session = 600; // s at home at the start
   static constexpr double guide_home_session = 120;    // s at home after each trip
-  static constexpr double guide_weave_amplitude = 0.45, guide_weave_wavelength = 5.0; // m
+  double guide_weave_amplitude = 0.45, guide_turn_every = 0.0; // m (sim_options)
+  static constexpr double guide_weave_wavelength = 5.0;        // m
+  double guide_last_turn_y = 0.0; // where the operator last turned the robot on the way (m)
   double guide_session_until = guide_gesture_session;
   double prog_v = 0, prog_omega = 0; // the program's last SETVEL while guided (m/s, rad/s)
 
@@ -290,6 +305,17 @@ struct simulator::impl {
         break;
       }
     }
+    guide_weave_amplitude = guide_option(opt.guide_weave, "CES_GUIDE_WEAVE", "guide_weave");
+    guide_turn_every =
+        guide_option(opt.guide_turn_every, "CES_GUIDE_TURN_EVERY", "guide_turn_every");
+    if (guide_weave_amplitude < 0 || guide_weave_amplitude > 1.5)
+      throw error(fmt::format("the guided operator's weave {} m is outside [0, 1.5] "
+                              "(sim_options::guide_weave, CES_GUIDE_WEAVE)",
+                              guide_weave_amplitude));
+    if (guide_turn_every != 0 && guide_turn_every < 1)
+      throw error(fmt::format("the guided operator's turn spacing {} m is neither 0 (off) nor at "
+                              "least 1 m (sim_options::guide_turn_every, CES_GUIDE_TURN_EVERY)",
+                              guide_turn_every));
     update_near(true);
     update_dispatcher();
     boundary(); // scan, odometry reading and frame 0 at t = 0
@@ -539,6 +565,17 @@ struct simulator::impl {
     bool people_near = false;
     for (const person_state& q : people)
       people_near = people_near || (dir * (q.y - pose.y) > -0.5 && std::fabs(q.y - pose.y) < 4.0);
+    // Every guide_turn_every metres along the corridor (clear of the goal and of people) the
+    // operator also turns the robot once around, so the sonar is seen from every heading all
+    // along the corridor, not only at the delivery points.
+    if (guide_turn_every > 0 && std::fabs(pose.y - guide_last_turn_y) > guide_turn_every &&
+        std::fabs(goal.y - pose.y) > 2.0 && !people_near) {
+      guide_last_turn_y = pose.y;
+      guide_pause_until = t + 2 * pi / R.max_rot_vel + 2.0;
+      cmd_v = 0;
+      cmd_omega = R.max_rot_vel;
+      return;
+    }
     vec2 aim = goal;
     if (std::fabs(goal.y - pose.y) > 2.0) {
       const double y_ahead = pose.y + dir * 1.5;
