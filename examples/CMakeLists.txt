@@ -12,3 +12,11 @@ endif()
 if(TARGET cesc)
   add_ces_executable(mail mail.ces)
 endif()
+
+# Table 1's sensor nets trained on labelled scans from a guided run's trace, outside the
+# program's filter (docs/mail-robot.md, "Trained on labelled scans").
+if(TARGET cesc)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_ces_executable(mail_supervised mail_supervised.ces)
+  target_link_libraries(mail_supervised PRIVATE nlohmann_json::nlohmann_json)
+endif()

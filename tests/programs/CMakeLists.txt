@@ -29,6 +29,12 @@ if(TARGET mail)
   add_test(NAME "robot program: Table 1 mail robot trains, saves, reloads and runs"
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:mail> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_lifecycle.cmake)
+  if(TARGET mail_supervised)
+    add_test(NAME "robot program: mail_supervised retrains Table 1's sensor nets on a trace"
+             COMMAND ${CMAKE_COMMAND} -DMAIL=$<TARGET_FILE:mail>
+                     -DSUPERVISED=$<TARGET_FILE:mail_supervised> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_supervised.cmake)
+  endif()
   # The soak run (issue #8): 8 simulated hours, about a minute and a half on the CI machine.
   add_test(NAME "robot program: 8 simulated hours, no memory growth, every figure finite"
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${PROJECT_BINARY_DIR}
