@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Table 1 with its sensor nets trained on labelled scans (docs/mail-robot.md, "Trained on
-# labelled scans"): a guided training run of the unchanged program whose operator weaves 0.9 m
+# labelled scans"): a guided training run of the unchanged program whose operator weaves 1.5 m
 # either side of the goal's line and turns the robot once around every 5 m, then
 # mail_supervised retrains netSonar, netX and netY on that run's labelled scans, then the test
 # run with those weights. Prints the test report next to the paper's bar.
@@ -19,8 +19,8 @@ for b in "$mail" "$supervised"; do
 done
 mkdir -p "$out"
 rm -f "$out/weights.json"
-echo "== guided training (weave 0.9 m, a turn every 5 m): $mail --train --time 7200 --seed $train_seed"
-CES_GUIDE_WEAVE=0.9 CES_GUIDE_TURN_EVERY=5 "$mail" --train --time 7200 --seed "$train_seed" \
+echo "== guided training (weave 1.5 m, a turn every 5 m): $mail --train --time 7200 --seed $train_seed"
+CES_GUIDE_WEAVE=1.5 CES_GUIDE_TURN_EVERY=5 "$mail" --train --time 7200 --seed "$train_seed" \
   --weights "$out/weights.json" --trace "$out/train.trace" --report "$out/train.json"
 echo "== the sensor nets on the run's labelled scans: $supervised"
 "$supervised" --train --seed "$train_seed" --weights "$out/weights.json" -- "$out/train.trace" 5
