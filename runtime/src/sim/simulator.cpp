@@ -236,7 +236,7 @@ struct simulator::impl {
   double guide_pause_until = -inf;
   static constexpr double guide_gesture_session = 600; // s at home at the start
   static constexpr double guide_home_session = 120;    // s at home after each trip
-  double guide_weave_amplitude = 0.45, guide_turn_every = 0.0; // m (sim_options)
+  double guide_weave_amplitude = 0.0, guide_turn_every = 0.0;  // m, from sim_options at creation
   static constexpr double guide_weave_wavelength = 5.0;        // m
   double guide_last_turn_y = 0.0; // where the operator last turned the robot on the way (m)
   double guide_session_until = guide_gesture_session;
