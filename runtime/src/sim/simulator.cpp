@@ -511,6 +511,10 @@ struct simulator::impl {
   }
 
   // ---- the operator of a guided run ----
+  // When a turn once around in place, begun at t, is done (with 2 s to settle): at a delivery
+  // point and every guide_turn_every metres on the way.
+  double full_turn_end(double t) const { return t + 2 * pi / w.robot.max_rot_vel + 2.0; }
+
   // Table 1's scheduler and way-point rule on the true pose, with a proportional turn: at home
   // it waits for the dispatcher's request, drives to each requested point and back home,
   // pausing a few seconds at each point, and stops for anyone close ahead.
@@ -552,12 +556,13 @@ struct simulator::impl {
         guide_goals.clear();
         guide_session_until = t + guide_home_session;
       } else {
-        guide_pause_until = t + 2 * pi / R.max_rot_vel + 2.0;
+        guide_pause_until = full_turn_end(t);
       }
       return;
     }
-    // On the way the operator weaves across the corridor (0.45 m either side of the goal's line,
-    // a 5 m wavelength, headings up to about 0.5 rad off the corridor's axis), aiming 1.5 m ahead:
+    // On the way the operator weaves across the corridor (guide_weave, by default 0.45 m either
+    // side of the goal's line, a 5 m wavelength, headings up to about 0.5 rad off the corridor's
+    // axis), aiming 1.5 m ahead:
     // driving only along the axis, the sonar net learnt that every heading in motion is the axis
     // and read 0.1 rad of real heading as none. The last 2 m aim at the point itself.
     // Near people it drives along the goal's line instead (they step aside to pass; weaving
@@ -571,7 +576,7 @@ struct simulator::impl {
     if (guide_turn_every > 0 && std::fabs(pose.y - guide_last_turn_y) > guide_turn_every &&
         std::fabs(goal.y - pose.y) > 2.0 && !people_near) {
       guide_last_turn_y = pose.y;
-      guide_pause_until = t + 2 * pi / R.max_rot_vel + 2.0;
+      guide_pause_until = full_turn_end(t);
       cmd_v = 0;
       cmd_omega = R.max_rot_vel;
       return;
