@@ -8,15 +8,12 @@ if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ces/CMakeLists.txt")
   add_subdirectory(ces)
 endif()
 
-# The paper's Table 1, the mail-delivery robot (docs/mail-robot.md).
+# The mail-delivery robot (docs/mail-robot.md): the paper's Table 1 as printed (typo fixes only),
+# the project's robot built on it, and the robot's training stage for its sensor nets.
 if(TARGET cesc)
+  add_ces_executable(table1 table1.ces)
   add_ces_executable(mail mail.ces)
-endif()
-
-# Table 1's sensor nets trained on labelled scans from a guided run's trace, outside the
-# program's filter (docs/mail-robot.md, "Trained on labelled scans").
-if(TARGET cesc)
   find_package(nlohmann_json 3.10 REQUIRED)
-  add_ces_executable(mail_supervised mail_supervised.ces)
-  target_link_libraries(mail_supervised PRIVATE nlohmann_json::nlohmann_json)
+  add_ces_executable(mail_sensors mail_sensors.ces)
+  target_link_libraries(mail_sensors PRIVATE nlohmann_json::nlohmann_json)
 endif()

@@ -24,16 +24,22 @@ add_test(NAME "learning program: spec_learning learns both tasks with default se
 set_tests_properties("learning program: spec_learning learns both tasks with default settings"
                      PROPERTIES TIMEOUT 600) # the exit status says whether both were learned
 
-# The paper's Table 1 (examples/mail.ces, docs/mail-robot.md) through the program lifecycle.
+# The paper's Table 1 (examples/table1.ces) and the project's mail robot (examples/mail.ces,
+# docs/mail-robot.md) through the program lifecycle: they translate, train briefly, save, reload
+# and run.
+foreach(program table1 mail)
+  if(TARGET ${program})
+    add_test(NAME "robot program: ${program} trains, saves, reloads and runs"
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:${program}> -DNAME=${program}
+                     -DDIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_lifecycle.cmake)
+  endif()
+endforeach()
 if(TARGET mail)
-  add_test(NAME "robot program: Table 1 mail robot trains, saves, reloads and runs"
-           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:mail> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_lifecycle.cmake)
-  if(TARGET mail_supervised)
-    add_test(NAME "robot program: mail_supervised retrains Table 1's sensor nets on a trace"
+  if(TARGET mail_sensors)
+    add_test(NAME "robot program: mail_sensors trains the mail robot's sensor nets on a trace"
              COMMAND ${CMAKE_COMMAND} -DMAIL=$<TARGET_FILE:mail>
-                     -DSUPERVISED=$<TARGET_FILE:mail_supervised> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_supervised.cmake)
+                     -DSENSORS=$<TARGET_FILE:mail_sensors> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_sensors.cmake)
   endif()
   # The soak run (issue #8): 8 simulated hours, about a minute and a half on the CI machine.
   add_test(NAME "robot program: 8 simulated hours, no memory growth, every figure finite"

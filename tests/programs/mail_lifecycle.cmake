@@ -1,11 +1,11 @@
-# The paper's Table 1 (examples/mail.ces) through the program lifecycle: a short guided training
+# A mail-robot program (examples/table1.ces or mail.ces) through the program lifecycle: a short guided training
 # run writes a weight file with all five networks and their input statistics; a run without
 # --train loads it, drives on its own, reports, and leaves the file byte-for-byte as it was.
-#   cmake -DPROGRAM=... -DDIR=... -P mail_lifecycle.cmake
-set(weights ${DIR}/mail.weights.json)
+#   cmake -DPROGRAM=... -DNAME=... -DDIR=... -P mail_lifecycle.cmake
+set(weights ${DIR}/${NAME}.weights.json)
 file(REMOVE ${weights})
 execute_process(COMMAND ${PROGRAM} --train --time 120 --seed 3 --weights ${weights}
-                        --report ${DIR}/mail.train.json
+                        --report ${DIR}/${NAME}.train.json
                 RESULT_VARIABLE status ERROR_VARIABLE err)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "training run exited with ${status}: ${err}")
@@ -19,14 +19,14 @@ foreach(name netSonar netX netY netLeft netRight)
     endif()
   endforeach()
 endforeach()
-file(READ ${DIR}/mail.train.json report)
+file(READ ${DIR}/${NAME}.train.json report)
 string(JSON training GET "${report}" training)
 string(JSON scans GET "${report}" scans)
 if(NOT training OR NOT scans EQUAL 241)
   message(FATAL_ERROR "training report: training=${training}, scans=${scans} (expected true, 241)")
 endif()
 file(SHA256 ${weights} before)
-execute_process(COMMAND ${PROGRAM} --time 60 --seed 4 --weights ${weights} --report ${DIR}/mail.test.json
+execute_process(COMMAND ${PROGRAM} --time 60 --seed 4 --weights ${weights} --report ${DIR}/${NAME}.test.json
                 RESULT_VARIABLE status ERROR_VARIABLE err)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "test run exited with ${status}: ${err}")
@@ -35,10 +35,10 @@ file(SHA256 ${weights} after)
 if(NOT before STREQUAL after)
   message(FATAL_ERROR "a run without --train changed the weight file")
 endif()
-file(READ ${DIR}/mail.test.json report)
+file(READ ${DIR}/${NAME}.test.json report)
 string(JSON training GET "${report}" training)
 string(JSON sim GET "${report}" sim_seconds)
 if(training OR NOT sim EQUAL 60)
   message(FATAL_ERROR "test report: training=${training}, sim_seconds=${sim}")
 endif()
-message(STATUS "mail: trained 120 s, ran 60 s with the saved weights")
+message(STATUS "${NAME}: trained 120 s, ran 60 s with the saved weights")

@@ -174,6 +174,9 @@ struct sim_stats {
   // peak does not (freed memory stays in the process, so resident memory keeps a peak's size).
   std::vector<double> heap_in_use_mib_by_hour;
   double sq_x = 0, sq_y = 0; long n_x = 0, n_y = 0;          // position errors (m^2)
+  // The largest distance between the (x, y) estimate and the truth over the scans after the
+  // first 10 s at which the program recorded both (m); negative while there is none.
+  double position_error_max_m = -1;
   double sq_theta = 0; long n_theta = 0;                      // rad^2
   double sq_alpha = 0; long n_alpha = 0;                      // rad^2, modulo pi
   long gesture_examples = 0, gesture_errors = 0;              // images with a person

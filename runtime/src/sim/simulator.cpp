@@ -114,6 +114,7 @@ std::string report_text(const sim_stats& s, const report_context& c) {
   const bool have_pos = s.n_x + s.n_y > 0;
   const double pos_mse = (s.n_x ? s.sq_x / s.n_x : 0.0) + (s.n_y ? s.sq_y / s.n_y : 0.0);
   j["position_rmse_m"] = number_or_null(have_pos, std::sqrt(pos_mse));
+  j["position_error_max_m"] = number_or_null(s.position_error_max_m >= 0, s.position_error_max_m);
   double dmax = 0;
   for (double e : s.delivery_errors_m) dmax = std::max(dmax, e);
   j["delivery_error_max_m"] = number_or_null(!s.delivery_errors_m.empty(), dmax);
@@ -928,6 +929,23 @@ struct simulator::impl {
     gacc = {};
   }
 
+  // The position error of the current scan's cycle, once both coordinates are recorded in it
+  // (each coordinate's latest estimate in the cycle).
+  long position_scan = -1;
+  double position_error[2] = {0, 0};
+  bool position_have[2] = {false, false};
+  void note_position_error(int axis, double e) {
+    if (position_scan != st.scans) {
+      position_scan = st.scans;
+      position_have[0] = position_have[1] = false;
+    }
+    position_error[axis] = e;
+    position_have[axis] = true;
+    if (position_have[0] && position_have[1] && now() > 10.0)
+      st.position_error_max_m =
+          std::max(st.position_error_max_m, std::hypot(position_error[0], position_error[1]));
+  }
+
   int current_image_class() const { return image_gesture == -2 ? visible_gesture() : image_gesture; }
 
   void finish() {
@@ -1088,12 +1106,14 @@ void simulator::note_estimate(target_channel c, double est, double truth) {
     const double e = (est - truth) / 100;
     m.st.sq_x += e * e;
     ++m.st.n_x;
+    m.note_position_error(0, e);
     break;
   }
   case target_channel::y: {
     const double e = (est - truth) / 100;
     m.st.sq_y += e * e;
     ++m.st.n_y;
+    m.note_position_error(1, e);
     break;
   }
   case target_channel::theta: {

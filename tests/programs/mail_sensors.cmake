@@ -1,10 +1,10 @@
-# examples/mail_supervised.ces (docs/mail-robot.md, "Trained on labelled scans"): on the trace of
-# a short guided training run of Table 1 it retrains the three sensor nets of the weight file and
+# examples/mail_sensors.ces (docs/mail-robot.md, "Trained on labelled scans"): on the trace of
+# a short guided training run of mail it retrains the three sensor nets of the weight file and
 # keeps the two gesture nets byte for byte; it refuses to run without --train and names the line
 # of a trace it cannot read.
-#   cmake -DMAIL=... -DSUPERVISED=... -DDIR=... -P mail_supervised.cmake
-set(weights ${DIR}/supervised.weights.json)
-set(trace ${DIR}/supervised.train.trace)
+#   cmake -DMAIL=... -DSENSORS=... -DDIR=... -P mail_sensors.cmake
+set(weights ${DIR}/sensors.weights.json)
+set(trace ${DIR}/sensors.train.trace)
 file(REMOVE ${weights} ${trace})
 execute_process(COMMAND ${MAIL} --train --time 60 --seed 3 --weights ${weights} --trace ${trace}
                 RESULT_VARIABLE status ERROR_VARIABLE err)
@@ -12,10 +12,10 @@ if(NOT status EQUAL 0)
   message(FATAL_ERROR "training run exited with ${status}: ${err}")
 endif()
 file(READ ${weights} before)
-execute_process(COMMAND ${SUPERVISED} --train --seed 3 --weights ${weights} -- ${trace} 1
+execute_process(COMMAND ${SENSORS} --train --seed 3 --weights ${weights} -- ${trace} 1
                 RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT status EQUAL 0 OR NOT out MATCHES "trained netSonar, netX and netY on [0-9]+ labelled scans")
-  message(FATAL_ERROR "mail_supervised exited with ${status}: ${out} ${err}")
+  message(FATAL_ERROR "mail_sensors exited with ${status}: ${out} ${err}")
 endif()
 file(READ ${weights} after)
 
@@ -36,27 +36,27 @@ foreach(name netSonar netX netY)
   entry("${before}" ${name} a)
   entry("${after}" ${name} b)
   if(a STREQUAL b)
-    message(FATAL_ERROR "mail_supervised left ${name} unchanged")
+    message(FATAL_ERROR "mail_sensors left ${name} unchanged")
   endif()
 endforeach()
 foreach(name netLeft netRight netLeft:inputs netRight:inputs)
   entry("${before}" ${name} a)
   entry("${after}" ${name} b)
   if(NOT a STREQUAL b)
-    message(FATAL_ERROR "mail_supervised changed ${name}")
+    message(FATAL_ERROR "mail_sensors changed ${name}")
   endif()
 endforeach()
 
-execute_process(COMMAND ${SUPERVISED} --weights ${weights} -- ${trace}
+execute_process(COMMAND ${SENSORS} --weights ${weights} -- ${trace}
                 RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(status EQUAL 0 OR NOT err MATCHES "run it with --train")
   message(FATAL_ERROR "without --train: status ${status}, '${err}'")
 endif()
-file(WRITE ${DIR}/supervised.bad.trace "not a trace line\n")
-execute_process(COMMAND ${SUPERVISED} --train --weights ${DIR}/supervised.bad.weights.json --
-                        ${DIR}/supervised.bad.trace
+file(WRITE ${DIR}/sensors.bad.trace "not a trace line\n")
+execute_process(COMMAND ${SENSORS} --train --weights ${DIR}/sensors.bad.weights.json --
+                        ${DIR}/sensors.bad.trace
                 RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(status EQUAL 0 OR NOT err MATCHES "supervised.bad.trace:1: not a trace line")
+if(status EQUAL 0 OR NOT err MATCHES "sensors.bad.trace:1: not a trace line")
   message(FATAL_ERROR "a bad trace: status ${status}, '${err}'")
 endif()
-message(STATUS "mail_supervised: retrained the sensor nets, kept the gesture nets")
+message(STATUS "mail_sensors: retrained the sensor nets, kept the gesture nets")
