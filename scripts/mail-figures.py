@@ -41,9 +41,13 @@ def orientation_panel(ax, rows, title, window=600.0):
     t = [r["t"] for r in rows]
     est = [r["estimates"]["alpha"][0] for r in rows]
     true = [r["estimates"]["alpha"][1] for r in rows]
+    # The band is the estimate's own spread (its standard deviation, traced by the program as
+    # "alphaSpread"), smoothed over 9 cycles like the estimate, as in the paper's Figure 1.
+    spread = [r.get("values", {}).get("alphaSpread", [float("nan")])[0] for r in rows]
+    centre, width = smooth(est, 9), smooth(spread, 9)
+    ax.fill_between(t, [c - w for c, w in zip(centre, width)], [c + w for c, w in zip(centre, width)],
+                    color="0.8", label="smoothed estimate ± its standard deviation")
     ax.plot(t, est, ".", ms=2, color="0.45", label="estimate (each cycle)")
-    ax.fill_between(t, [v - 0.1 for v in smooth(est, 9)], [v + 0.1 for v in smooth(est, 9)],
-                    color="0.8", label="smoothed estimate ± 0.1 rad")
     # alpha lives on [0, pi): break the true line where it wraps instead of drawing the jump.
     tt, tv = [], []
     for i, (a, b) in enumerate(zip(t, true)):

@@ -1,7 +1,7 @@
-# examples/mail_sensors.ces (docs/mail-robot.md, "Trained on labelled scans"): on the trace of
-# a short guided training run of mail it retrains the three sensor nets of the weight file and
-# keeps the two gesture nets byte for byte; it refuses to run without --train and names the line
-# of a trace it cannot read.
+# examples/mail_sensors.ces (docs/mail-robot.md, "How it is trained"): on the trace of a short
+# guided training run of mail it trains all five nets of the weight file (the sensor nets on the
+# labelled scans, the gesture nets on the traced frames); it refuses to run without --train and
+# names the line of a trace it cannot read.
 #   cmake -DMAIL=... -DSENSORS=... -DDIR=... -P mail_sensors.cmake
 set(weights ${DIR}/sensors.weights.json)
 set(trace ${DIR}/sensors.train.trace)
@@ -32,18 +32,13 @@ function(entry text name out)
   endforeach()
   message(FATAL_ERROR "the weight file has no entry '${name}'")
 endfunction()
-foreach(name netSonar netX netY)
+# Every net is trained: the sensor nets on the labelled scans, the gesture nets on the traced
+# frames; the input statistics of the gesture nets move with them.
+foreach(name netSonar netX netY netLeft netRight)
   entry("${before}" ${name} a)
   entry("${after}" ${name} b)
   if(a STREQUAL b)
     message(FATAL_ERROR "mail_sensors left ${name} unchanged")
-  endif()
-endforeach()
-foreach(name netLeft netRight netLeft:inputs netRight:inputs)
-  entry("${before}" ${name} a)
-  entry("${after}" ${name} b)
-  if(NOT a STREQUAL b)
-    message(FATAL_ERROR "mail_sensors changed ${name}")
   endif()
 endforeach()
 
@@ -59,4 +54,4 @@ execute_process(COMMAND ${SENSORS} --train --weights ${DIR}/sensors.bad.weights.
 if(status EQUAL 0 OR NOT err MATCHES "sensors.bad.trace:1: not a trace line")
   message(FATAL_ERROR "a bad trace: status ${status}, '${err}'")
 endif()
-message(STATUS "mail_sensors: retrained the sensor nets, kept the gesture nets")
+message(STATUS "mail_sensors: trained the sensor and gesture nets on a trace")

@@ -504,6 +504,12 @@ struct simulator::impl {
     return m;
   }
   bool overlaps(vec2 c) const { return clearance_at(c) < 0; }
+  // The same for the walls alone, anywhere in the world (not only near the robot).
+  double clearance_of_walls(vec2 c) const {
+    double m = inf;
+    for (const segment& s : segs) m = std::min(m, distance_to_segment(c, s) - w.robot.radius);
+    return m;
+  }
 
   void collide() {
     if (!contact) ++st.collisions;
@@ -587,6 +593,9 @@ struct simulator::impl {
       const double y_ahead = pose.y + dir * 1.5;
       const double weave = people_near ? 0.0 : std::sin(2 * pi * y_ahead / guide_weave_wavelength);
       aim = {goal.x + guide_weave_amplitude * weave, y_ahead};
+      // The aim keeps the robot clear of the walls (30 cm between its base and the nearest one
+      // at the aim point): towards the goal's line until it does, in whatever corridor.
+      for (int k = 0; k < 12 && clearance_of_walls(aim) < 0.3; ++k) aim.x = goal.x + 0.7 * (aim.x - goal.x);
     }
     const double diff = wrap_pi(std::atan2(aim.y - pose.y, aim.x - pose.x) - pose.theta);
     cmd_omega = std::clamp(1.5 * diff, -R.max_rot_vel, R.max_rot_vel);
