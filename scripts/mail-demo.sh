@@ -14,6 +14,9 @@
 #      delivery run, each with the trained weights and its own seed.
 # Writes OUT/weights.json, OUT/train.json, OUT/test.json, OUT/gestures.json, OUT/long.json,
 # OUT/bar.json (the bar's points and the training time) and the figures.
+# CES_MAIL_PROGRAM=table1 runs the paper's program as printed instead (examples/table1.ces):
+# stage 1 only, on the operator's default route, its nets trained by its own training lines.
+# CES_MAIL_LONG=0 leaves out the 2-hour run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -21,7 +24,10 @@ out=${2:-out/mail}
 train_seed=${3:-101}
 test_seed=${4:-202}
 gesture_seed=${5:-303}
-mail="$build/examples/mail"
+program=${CES_MAIL_PROGRAM:-mail}
+[[ "$program" == mail || "$program" == table1 ]] ||
+  { echo "mail-demo: CES_MAIL_PROGRAM is '$program', not mail or table1" >&2; exit 1; }
+mail="$build/examples/$program"
 sensors="$build/examples/mail_sensors"
 for b in "$mail" "$sensors"; do
   [[ -x "$b" ]] || { echo "mail-demo: $b is not built (cmake --build --preset default)" >&2; exit 1; }
@@ -31,12 +37,16 @@ rm -f "$out/weights.json"
 echo "== world: ${CES_WORLD:-the built-in corridor}"
 start=$(date +%s.%N)
 echo "== stage 1, guided data run: $mail --train --time 7200 --seed $train_seed"
-CES_GUIDE_WEAVE=${CES_GUIDE_WEAVE:-1.5} CES_GUIDE_TURN_EVERY=${CES_GUIDE_TURN_EVERY:-5} \
-  "$mail" --train --time 7200 --seed "$train_seed" --weights "$out/weights.json" \
+if [[ "$program" == mail ]]; then
+  export CES_GUIDE_WEAVE=${CES_GUIDE_WEAVE:-1.5} CES_GUIDE_TURN_EVERY=${CES_GUIDE_TURN_EVERY:-5}
+fi
+"$mail" --train --time 7200 --seed "$train_seed" --weights "$out/weights.json" \
   --trace "$out/train.trace" --report "$out/train.json"
-echo "== stage 2, the sensor nets on the run's labelled scans: $sensors"
-"$sensors" --train --seed "$train_seed" --weights "$out/weights.json" -- "$out/train.trace" \
-  "${CES_SENSOR_EPOCHS:-5}"
+unset CES_GUIDE_WEAVE CES_GUIDE_TURN_EVERY
+if [[ "$program" == mail ]]; then
+  echo "== stage 2, the sensor and gesture nets on the run's labelled trace: $sensors"
+  "$sensors" --train --seed "$train_seed" --weights "$out/weights.json" -- "$out/train.trace"
+fi
 end=$(date +%s.%N)
 echo "== test run: $mail --time 1200 --seed $test_seed"
 "$mail" --time 1200 --seed "$test_seed" --weights "$out/weights.json" \

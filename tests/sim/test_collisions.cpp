@@ -109,3 +109,17 @@ TEST_CASE("collisions: people show in the sonar as short readings") {
   CHECK(ahead > 30);
   CHECK(matched >= 0.85 * ahead);
 }
+
+TEST_CASE("collisions: a person held up beside a standing robot gives up, turns back and walks on") {
+  // The robot stands 0.32 m ahead of them along their way and 0.5 m across, with the edge of
+  // the people's band (x = 1.9 m) keeping them from stepping further aside: too close to pass
+  // yet, so they wait; after give_up seconds they turn back, and the robot is then behind them,
+  // so they walk away instead of waiting again.
+  ces::simulator sim(ces::default_world(), quiet_options());
+  move_robot(sim, {1.4, 15.25, pi / 2});
+  sim.people().push_back({1.9, 15.57, -1.2, 0.22, true, 0, 1.9});
+  sim.advance(30);
+  REQUIRE(sim.people().size() <= 1);
+  if (!sim.people().empty()) CHECK(std::fabs(sim.people()[0].y - 15.57) > 5.0);
+  CHECK(sim.stats().collisions == 0);
+}

@@ -410,6 +410,8 @@ namespace {
 struct guided_route {
   std::array<bool, 8> sectors{};
   double x_min = 1e9, x_max = -1e9;
+  double clearance_min = 1e9; // m, between the base and the nearest wall or person, anywhere
+  long collisions = 0;
 };
 guided_route drive_guided(ces::sim_options o, double seconds) {
   o.guide = ces::sim_options::guide_mode::on;
@@ -428,7 +430,9 @@ guided_route drive_guided(ces::sim_options o, double seconds) {
       r.x_min = std::min(r.x_min, p.x);
       r.x_max = std::max(r.x_max, p.x);
     }
+    r.clearance_min = std::min(r.clearance_min, sim.clearance());
   }
+  r.collisions = sim.stats().collisions;
   ces::set_robot(nullptr);
   return r;
 }
@@ -452,17 +456,30 @@ TEST_CASE(
     "interface: the guided operator weaves guide_weave metres either side of the goal's line") {
   const guided_route plain = drive_guided(quiet_options(), 700);
   ces::sim_options o = quiet_options();
-  o.guide_weave = 0.8;
+  o.guide_weave = 0.6;
   const guided_route wide = drive_guided(o, 700);
-  // The operator aims 1.5 m ahead at a point 0.45 m (default) or 0.8 m either side of the line;
-  // the path it drives swings about half as far (measured: 0.47 m and 0.83 m in all), in
-  // proportion to the aim.
+  // The operator aims 1.5 m ahead at a point 0.45 m (default) or 0.6 m either side of the line
+  // (both clear of the walls of the 2.4 m corridor); the path it drives swings about half as
+  // far, in proportion to the aim (0.6 / 0.45 = 1.33).
   INFO("plain " << plain.x_min << ".." << plain.x_max << ", wide " << wide.x_min << ".."
                 << wide.x_max);
   const double plain_range = plain.x_max - plain.x_min, wide_range = wide.x_max - wide.x_min;
   CHECK(plain_range > 0.3);
   CHECK(plain_range < 0.6);
-  CHECK(wide_range > 1.5 * plain_range);
+  CHECK(wide_range > 1.2 * plain_range);
+  CHECK(wide_range < 1.5 * plain_range);
+}
+
+TEST_CASE("interface: the guided operator's widest weave keeps the robot clear of the walls") {
+  ces::sim_options o = quiet_options();
+  o.guide_weave = 1.5; // aims 1.5 m either side of x = 1.2 m in a 2.4 m corridor: past both walls
+  const guided_route r = drive_guided(o, 760);
+  INFO("x " << r.x_min << ".." << r.x_max << ", closest " << r.clearance_min);
+  // The aim is moved towards the goal's line until the base would stand 30 cm clear of the
+  // walls; the path swings less than the aim, so it stays clear by more than 10 cm.
+  CHECK(r.collisions == 0);
+  CHECK(r.clearance_min > 0.1);
+  CHECK(r.x_max - r.x_min > 0.6); // still wider than the default weave's 0.47 m
 }
 
 TEST_CASE(

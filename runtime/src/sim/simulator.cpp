@@ -698,7 +698,9 @@ struct simulator::impl {
         const bool go_left = own_left != cross;
         const double target = std::clamp(go_left ? left : right, P.x_min, P.x_max);
         vx = std::clamp((target - p.x) / dt, -P.side_speed, P.side_speed);
-        if (ahead < need + 0.4) vy = 0; // too close to pass yet: step aside first
+        // Too close to pass yet: step aside first. Only a robot ahead holds one up; once it is
+        // behind (the person has passed it, or turned back), the person walks on.
+        if (ahead > 0 && ahead < need + 0.4) vy = 0;
       }
       double nx = std::clamp(p.x + vx * dt, P.x_min, P.x_max);
       double ny = p.y + vy * dt;
