@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak run of the mail robot (issue #8, docs/reliability.md): the Table 1 program for 8 simulated
+# Soak run of the mail robot (docs/reliability.md): examples/mail.ces for 8 simulated
 # hours, guided through deliveries (CES_GUIDE=1) so that every part of its loop runs while the
 # robot moves, with weights from a short training run. The report gives, at each simulated hour,
 # the process's peak resident memory and the heap bytes in use. Memory must not grow with the
