@@ -24,9 +24,13 @@ def read(path):
         return [json.loads(line) for line in f if line.strip()]
 
 
-def smooth(values, k):
+def smooth(values, k, wrap=None):
+    """Moving average over the last k values; with wrap (a period), the window starts afresh
+    where the series jumps by more than half of it (alpha wrapping at 0 and pi)."""
     out, acc = [], []
     for v in values:
+        if wrap is not None and acc and abs(v - acc[-1]) > wrap / 2:
+            acc = []
         acc.append(v)
         if len(acc) > k:
             acc.pop(0)
@@ -44,7 +48,7 @@ def orientation_panel(ax, rows, title, window=600.0):
     # The band is the estimate's own spread (its standard deviation, traced by the program as
     # "alphaSpread"), smoothed over 9 cycles like the estimate, as in the paper's Figure 1.
     spread = [r.get("values", {}).get("alphaSpread", [float("nan")])[0] for r in rows]
-    centre, width = smooth(est, 9), smooth(spread, 9)
+    centre, width = smooth(est, 9, math.pi), smooth(spread, 9)
     ax.fill_between(t, [c - w for c, w in zip(centre, width)], [c + w for c, w in zip(centre, width)],
                     color="0.8", label="smoothed estimate ± its standard deviation")
     ax.plot(t, est, ".", ms=2, color="0.45", label="estimate (each cycle)")

@@ -472,14 +472,14 @@ TEST_CASE(
 
 TEST_CASE("interface: the guided operator's widest weave keeps the robot clear of the walls") {
   ces::sim_options o = quiet_options();
-  o.guide_weave = 1.5; // aims 1.5 m either side of x = 1.2 m in a 2.4 m corridor: past both walls
+  o.guide_weave = 1.5; // 1.5 m either side of x = 1.2 m in a 2.4 m corridor: past both walls
   const guided_route r = drive_guided(o, 760);
   INFO("x " << r.x_min << ".." << r.x_max << ", closest " << r.clearance_min);
-  // The aim is moved towards the goal's line until the base would stand 30 cm clear of the
-  // walls; the path swings less than the aim, so it stays clear by more than 10 cm.
+  // The aim stays where the base would stand 5 cm clear of the walls; the path swings less
+  // than the aim, so it stays clear by more than 10 cm (measured: 29 cm).
   CHECK(r.collisions == 0);
   CHECK(r.clearance_min > 0.1);
-  CHECK(r.x_max - r.x_min > 0.6); // still wider than the default weave's 0.47 m
+  CHECK(r.x_max - r.x_min > 1.1); // most of the free stretch (1.78 m: 2.4 less 2 x 0.31)
 }
 
 TEST_CASE(

@@ -592,10 +592,17 @@ struct simulator::impl {
     if (std::fabs(goal.y - pose.y) > 2.0) {
       const double y_ahead = pose.y + dir * 1.5;
       const double weave = people_near ? 0.0 : std::sin(2 * pi * y_ahead / guide_weave_wavelength);
-      aim = {goal.x + guide_weave_amplitude * weave, y_ahead};
-      // The aim keeps the robot clear of the walls (30 cm between its base and the nearest one
-      // at the aim point): towards the goal's line until it does, in whatever corridor.
-      for (int k = 0; k < 12 && clearance_of_walls(aim) < 0.3; ++k) aim.x = goal.x + 0.7 * (aim.x - goal.x);
+      // The weave is centred on the free stretch across the corridor there (from the goal's
+      // line out to where the base would come within 5 cm of a wall) and kept inside it, so a
+      // wide weave covers the corridor's width, whatever the corridor, without touching a wall.
+      auto free_to = [&](double step) {
+        double x = goal.x;
+        while (std::fabs(x - goal.x) < 5.0 && clearance_of_walls({x + step, y_ahead}) > 0.05) x += step;
+        return x;
+      };
+      const double lo = free_to(-0.05), hi = free_to(0.05);
+      aim = {people_near ? goal.x : std::clamp(0.5 * (lo + hi) + guide_weave_amplitude * weave, lo, hi),
+             y_ahead};
     }
     const double diff = wrap_pi(std::atan2(aim.y - pose.y, aim.x - pose.x) - pose.theta);
     cmd_omega = std::clamp(1.5 * diff, -R.max_rot_vel, R.max_rot_vel);
