@@ -15,6 +15,7 @@ set(CESC_CLANG_RESOURCE_DIR "${LLVM_LIBRARY_DIR}/clang/${LLVM_PACKAGE_VERSION}" 
 add_library(cesc_lib STATIC
   src/source.cpp
   src/lexpass.cpp
+  src/problock_call.cpp
   src/emitter.cpp
   src/sema.cpp
   src/translate.cpp

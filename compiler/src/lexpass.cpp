@@ -6,6 +6,8 @@
 // contains `problock` is not rewritten (docs/compiler.md: the keyword must be written literally).
 #include <cesc/cesc.hpp>
 
+#include "problock_call.hpp"
+
 #include <clang/Basic/IdentifierTable.h>
 #include <clang/Basic/LangOptions.h>
 #include <clang/Basic/SourceLocation.h>
@@ -332,52 +334,34 @@ LexResult lexPass(std::string_view text) {
 
 LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
   LexEdits le;
-  // A body's braces may be the digraphs <% and %> (found by the lexer-pass fuzzer): the edits
-  // then cover the whole token and write the brace as cesc's text.
+  // A body's braces may be the digraphs <% and %>: the edits then cover the whole token and
+  // write the brace as cesc's text.
   auto isDigraph = [&](std::size_t at) { return src.text().compare(at, 2, "<%") == 0 ||
                                                 src.text().compare(at, 2, "%>") == 0; };
   auto synth = [](std::string s, std::size_t anchor) { return Piece{std::move(s), false, anchor}; };
   auto copy = [](const std::string& s, std::size_t at) { return Piece{s, true, at}; };
   for (const ProblockInfo& b : lex.problocks) {
-    Edit e;
-    e.begin = b.keywordOffset;
-    e.end = b.openBrace + (isDigraph(b.openBrace) ? 2 : 1);
-    LexEdits::HeaderPieces hp;
     auto isOutput = [&](const std::string& n) {
       for (const HeaderName& o : b.outputs)
         if (o.name == n) return true;
       return false;
     };
-    std::vector<const HeaderName*> ins;
+    // A name listed as both input and output is an output only.
+    std::vector<CallName> ins, outs;
     for (const HeaderName& h : b.inputs)
-      if (!isOutput(h.name)) ins.push_back(&h);
-    e.pieces.push_back(synth("::ces::" + b.keyword + "(::ces::inputs(", b.keywordOffset));
-    for (std::size_t k = 0; k < ins.size(); ++k) {
-      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
-      hp.inputNames.push_back(e.pieces.size());
-      hp.inputNameText.push_back(ins[k]->name);
-      e.pieces.push_back(copy(ins[k]->name, ins[k]->offset));
-    }
-    e.pieces.push_back(synth("), ::ces::outputs(", b.keywordOffset));
-    for (std::size_t k = 0; k < b.outputs.size(); ++k) {
-      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
-      hp.outputNames.push_back(e.pieces.size());
-      hp.outputNameText.push_back(b.outputs[k].name);
-      e.pieces.push_back(copy(b.outputs[k].name, b.outputs[k].offset));
-    }
-    e.pieces.push_back(synth("), ", b.keywordOffset));
-    hp.lambda = e.pieces.size();
-    e.pieces.push_back(synth("[&](", b.keywordOffset));
-    std::vector<const HeaderName*> params = ins;
-    for (const HeaderName& o : b.outputs) params.push_back(&o);
-    for (std::size_t k = 0; k < params.size(); ++k) {
-      e.pieces.push_back(synth(k ? ", ::ces::base_t<decltype(" : "::ces::base_t<decltype(",
-                               b.keywordOffset));
-      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
-      e.pieces.push_back(synth(")>& ", b.keywordOffset));
-      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
-    }
-    e.pieces.push_back(synth(") ", b.keywordOffset));
+      if (!isOutput(h.name)) ins.push_back(CallName{h.name, h.offset, true});
+    for (const HeaderName& o : b.outputs) outs.push_back(CallName{o.name, o.offset, true});
+    ProblockCall call = problockCall(b.keyword, ins, outs, b.keywordOffset);
+    Edit e;
+    e.begin = b.keywordOffset;
+    e.end = b.openBrace + (isDigraph(b.openBrace) ? 2 : 1);
+    e.pieces = std::move(call.pieces);
+    LexEdits::HeaderPieces hp;
+    hp.inputNames = std::move(call.inputNames);
+    hp.outputNames = std::move(call.outputNames);
+    for (const CallName& n : ins) hp.inputNameText.push_back(n.text);
+    for (const CallName& n : outs) hp.outputNameText.push_back(n.text);
+    hp.lambda = call.lambda;
     hp.brace = e.pieces.size();
     e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace) : copy("{", b.openBrace));
     le.headerEdit.push_back(le.edits.size());
@@ -403,7 +387,7 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
       // Flowing off the end of main returns 0; of any other function it does not.
       Edit r;
       r.begin = r.end = lex.main.lastTokenEnd;
-      r.order = 100;  // after a lifted if that ends at the same place
+      r.order = EditOrder::MainReturn;
       r.pieces.push_back(synth(" return 0;", lex.main.closeBrace));
       le.edits.push_back(std::move(r));
     }

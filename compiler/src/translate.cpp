@@ -1,6 +1,7 @@
 // translate(): the lexer pass, the emitter, the semantic pass and the lifting, in order.
 #include <cesc/cesc.hpp>
 
+#include "problock_call.hpp"
 #include "sema.hpp"
 
 #include <llvm/Support/FileSystem.h>
@@ -89,26 +90,26 @@ Result translate(const std::string& displayName, const std::string& fullPath,
              "-resource-dir", findResourceDir(opt), "-I", findRuntimeInclude(opt)};
   si.args.insert(si.args.end(), opt.extraArgs.begin(), opt.extraArgs.end());
   auto sites = [&](const Emitted& em) {
-  std::vector<BlockSite> blocks;
-  for (std::size_t b = 0; b < lex.problocks.size(); ++b) {
-    const ProblockInfo& p = lex.problocks[b];
-    const LexEdits::HeaderPieces& hp = le.pieces[b];
-    const auto& offs = em.pieceOffsets[le.headerEdit[b]];
-    BlockSite s;
-    s.keyword = p.keyword;
-    s.keywordOrigin = p.keywordOffset;
-    s.braceOrigin = p.openBrace;
-    s.closeOrigin = p.closeBrace;
-    s.lambda = offs[hp.lambda];
-    s.bodyBegin = offs[hp.brace];
-    s.bodyEnd = em.pieceOffsets[le.endEdit[b]][0];
-    for (std::size_t k : hp.inputNames) s.inputNames.push_back(offs[k]);
-    for (std::size_t k : hp.outputNames) s.outputNames.push_back(offs[k]);
-    s.inputText = hp.inputNameText;
-    s.outputText = hp.outputNameText;
-    blocks.push_back(std::move(s));
-  }
-  return blocks;
+    std::vector<BlockSite> blocks;
+    for (std::size_t b = 0; b < lex.problocks.size(); ++b) {
+      const ProblockInfo& p = lex.problocks[b];
+      const LexEdits::HeaderPieces& hp = le.pieces[b];
+      const auto& offs = em.pieceOffsets[le.headerEdit[b]];
+      BlockSite s;
+      s.keyword = p.keyword;
+      s.keywordOrigin = p.keywordOffset;
+      s.braceOrigin = p.openBrace;
+      s.closeOrigin = p.closeBrace;
+      s.lambda = offs[hp.lambda];
+      s.bodyBegin = offs[hp.brace];
+      s.bodyEnd = em.pieceOffsets[le.endEdit[b]][0];
+      for (std::size_t k : hp.inputNames) s.inputNames.push_back(offs[k]);
+      for (std::size_t k : hp.outputNames) s.outputNames.push_back(offs[k]);
+      s.inputText = hp.inputNameText;
+      s.outputText = hp.outputNameText;
+      blocks.push_back(std::move(s));
+    }
+    return blocks;
   };
   si.blocks = sites(first);
   SemaOutput so = analyze(si);
@@ -118,7 +119,7 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     Edit e;
     e.begin = ins.origin;
     e.end = ins.origin + ins.length;
-    e.order = 20;
+    e.order = EditOrder::Insertion;
     e.pieces.push_back(Piece{ins.text, false, ins.origin});
     le.edits.push_back(std::move(e));
   }
@@ -129,24 +130,18 @@ Result translate(const std::string& displayName, const std::string& fullPath,
   }
   // Lift each probabilistic `if` into a problock around the statement as written.
   for (const Lift& l : so.lifts) {
-    std::string head = "::ces::problock(::ces::inputs(";
-    for (std::size_t k = 0; k < l.inputs.size(); ++k) head += (k ? ", " : "") + l.inputs[k];
-    head += "), ::ces::outputs(";
-    for (std::size_t k = 0; k < l.outputs.size(); ++k) head += (k ? ", " : "") + l.outputs[k];
-    head += "), [&](";
-    std::size_t n = 0;
-    for (const auto* list : {&l.inputs, &l.outputs})
-      for (const std::string& v : *list)
-        head += (n++ ? ", " : "") + ("::ces::base_t<decltype(" + v + ")>& " + v);
-    head += ") { ";
+    std::vector<CallName> ins, outs;
+    for (const std::string& v : l.inputs) ins.push_back(CallName{v});
+    for (const std::string& v : l.outputs) outs.push_back(CallName{v});
+    const ProblockCall call = problockCall("problock", ins, outs, l.begin);
     Edit pre;
     pre.begin = pre.end = l.begin;
-    pre.order = 10;
-    pre.pieces.push_back(Piece{head, false, l.begin});
+    pre.order = EditOrder::LiftBegin;
+    pre.pieces.push_back(Piece{joinedText(call.pieces) + "{ ", false, l.begin});
     le.edits.push_back(std::move(pre));
     Edit post;
     post.begin = post.end = l.end;
-    post.order = 5;  // before the prefix of an if that starts right here
+    post.order = EditOrder::LiftEnd;
     post.pieces.push_back(Piece{" });", false, l.end > 0 ? l.end - 1 : 0});
     le.edits.push_back(std::move(post));
   }

@@ -109,13 +109,22 @@ struct Piece {
   std::size_t origin = 0;    // copied: where the text comes from; otherwise the anchor offset
 };
 
+// Where an insertion goes among the other insertions at the same .ces offset (increasing).
+enum class EditOrder : int {
+  Plain = 0,        // the lexer pass's headers, ends and main's name
+  LiftEnd = 5,      // a lifted statement's " });": before the prefix of a lift starting there
+  LiftBegin = 10,   // a lifted statement's problock prefix
+  Insertion = 20,   // the semantic pass's insertions (fa names, train labels, retyping)
+  MainReturn = 100, // main's " return 0;": after a lifted statement that ends there
+};
+
 // Replace [begin, end) of the .ces text by pieces (begin == end: an insertion). Edits must not
 // overlap; insertions at one offset are applied in increasing `order`.
 struct Edit {
   std::size_t begin = 0;
   std::size_t end = 0;
   std::vector<Piece> pieces;
-  int order = 0;
+  EditOrder order = EditOrder::Plain;
 };
 
 struct EmitOptions {
@@ -144,7 +153,7 @@ struct Emitted {
 
 Emitted emit(const SourceText& src, const std::vector<Edit>& edits, const EmitOptions& opt);
 
-// The edits of the lexer pass: problock headers and ends, the renamed main. `blockEdits[i]` is
+// The edits of the lexer pass: problock headers and ends, the renamed main. `headerEdit[i]` is
 // the index in the result of problock i's header edit (its end edit follows it).
 struct LexEdits {
   std::vector<Edit> edits;
