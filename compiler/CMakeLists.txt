@@ -1,6 +1,8 @@
 # cesc — the CES -> C++20 compiler (a Clang 14 libtooling front end).
-#   cesc_lib : lexer pass (raw clang::Lexer), emitter (text + source map), semantic pass (Clang AST),
-#              diagnostics; no global state.
+#   cesc_lib : the pipeline, one stage per file (docs/compiler.md has the map): lexer pass (raw
+#              clang::Lexer), problock-call code generation, emitter (text + source map), the
+#              semantic pass (Clang AST, src/sema/: one check or rewrite per file), translate();
+#              no global state.
 #   cesc     : the thin command-line driver (CLI11).
 # LLVMConfig.cmake runs C compile checks (FFI, terminfo).
 enable_language(C)
@@ -17,10 +19,19 @@ add_library(cesc_lib STATIC
   src/lexpass.cpp
   src/problock_call.cpp
   src/emitter.cpp
-  src/sema.cpp
+  src/sema/analyze.cpp
+  src/sema/ces_types.cpp
+  src/sema/problock_checks.cpp
+  src/sema/lift.cpp
+  src/sema/effects.cpp
+  src/sema/train_rewrite.cpp
+  src/sema/fa_names.cpp
+  src/sema/diagnostics.cpp
   src/translate.cpp
 )
 target_include_directories(cesc_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# LLVM and Clang are system headers: their warnings are not ours (src/sema/clang_ast.hpp keeps
+# out GCC's middle-end warnings, which -isystem does not).
 target_include_directories(cesc_lib SYSTEM PUBLIC ${LLVM_INCLUDE_DIRS} ${CLANG_INCLUDE_DIRS})
 target_compile_definitions(cesc_lib PUBLIC ${LLVM_DEFINITIONS})
 # LLVM is built without RTTI; classes derived from Clang's need the same.

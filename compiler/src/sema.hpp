@@ -1,4 +1,5 @@
-// The semantic pass (private to cesc_lib): Clang parses the lexer pass's output in memory.
+// The semantic pass (private to cesc_lib): Clang parses the lexer pass's output in memory;
+// src/sema/ holds its parts (sema/analyzer.hpp lists them).
 #pragma once
 
 #include <cesc/cesc.hpp>

@@ -28,9 +28,9 @@ int fail(const std::string& msg) {
   return 1;
 }
 
+// Writes `text` to a temporary file beside `path` (PATH.cesc-XXXXXX, mode 0644) and renames it
+// over `path`: a reader sees the old file or the complete new one.
 bool writeAtomically(const std::string& path, const std::string& text, std::string& err) {
-  std::string dir = ".";
-  if (auto slash = path.find_last_of('/'); slash != std::string::npos) dir = path.substr(0, slash ? slash : 1);
   std::string tmpl = path + ".cesc-XXXXXX";
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   if (in.bad()) return fail("cannot read '" + input + "': " + std::strerror(errno));
   if (output.empty()) {
     output = input;
-    if (output.size() > 4 && output.compare(output.size() - 4, 4, ".ces") == 0) output.resize(output.size() - 4);
+    if (output.size() > 4 && output.compare(output.size() - 4, 4, ".ces") == 0)
+      output.resize(output.size() - 4);
     output += ".cpp";
   }
 
