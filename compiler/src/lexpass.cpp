@@ -70,9 +70,10 @@ public:
       : text_(text), r_(r), lo_(cxxLangOptions()), toks_(tokenize(text, lo_)) {}
 
   void run() {
+    enum class Brace { Other, ProblockBody, MainBody };
     struct Open {
-      int kind;  // 0 other, 1 problock, 2 main
-      int block;
+      Brace kind;
+      int block; // ProblockBody: the problock's index
     };
     std::vector<Open> stack;
     std::vector<std::size_t> pendingBlockBrace;  // token index of a problock's '{' -> block
@@ -82,15 +83,15 @@ public:
     for (std::size_t i = 0; i < toks_.size(); ++i) {
       const Tok& t = toks_[i];
       if (t.is(clang::tok::l_brace)) {
-        Open o{0, -1};
+        Open o{Brace::Other, -1};
         if (!pendingBlockBrace.empty() && pendingBlockBrace.back() == i) {
-          o = Open{1, pendingBlock.back()};
+          o = Open{Brace::ProblockBody, pendingBlock.back()};
           pendingBlockBrace.pop_back();
           pendingBlock.pop_back();
           // `int main() problock (..) {`: not a body of main (Clang reports it); nothing to add
           if (i == mainBrace) r_.main.hasBody = false;
         } else if (i == mainBrace) {
-          o = Open{2, -1};
+          o = Open{Brace::MainBody, -1};
         }
         stack.push_back(o);
         continue;
@@ -99,8 +100,9 @@ public:
         if (stack.empty()) continue;  // unbalanced: Clang reports it
         Open o = stack.back();
         stack.pop_back();
-        if (o.kind == 1) r_.problocks[static_cast<std::size_t>(o.block)].closeBrace = t.offset;
-        if (o.kind == 2) {
+        if (o.kind == Brace::ProblockBody)
+          r_.problocks[static_cast<std::size_t>(o.block)].closeBrace = t.offset;
+        if (o.kind == Brace::MainBody) {
           r_.main.closeBrace = t.offset;
           r_.main.lastTokenEnd = toks_[i - 1].end();
           mainClosed = true;
@@ -111,7 +113,7 @@ public:
           startsStatement(i)) {
         int parent = -1;
         for (auto it = stack.rbegin(); it != stack.rend(); ++it)
-          if (it->kind == 1) {
+          if (it->kind == Brace::ProblockBody) {
             parent = it->block;
             break;
           }
@@ -135,7 +137,7 @@ public:
     if (r_.main.hasBody && !mainClosed)
       error(toks_[mainBrace].offset, "the body of main is never closed: expected '}'");
     for (const Open& o : stack)
-      if (o.kind == 1) {
+      if (o.kind == Brace::ProblockBody) {
         const ProblockInfo& b = r_.problocks[static_cast<std::size_t>(o.block)];
         error(b.keywordOffset, "the body of this " + b.keyword + " is never closed: expected '}'");
       }
@@ -172,8 +174,7 @@ private:
     return "'" + std::string(toks_[i].text) + "'";
   }
   bool isKeyword(std::string_view name) const {
-    // One table of the C++20 keywords, built once and only read (find() adds nothing): building
-    // it per run (8192 buckets) dominated the lexer pass on small inputs.
+    // One table of the C++20 keywords, built once and only read (find() adds nothing).
     static const clang::IdentifierTable keywords(cxxLangOptions());
     const auto it = keywords.find(llvm::StringRef(name.data(), name.size()));
     return it != keywords.end() && it->getValue()->isKeyword(lo_);
@@ -363,7 +364,8 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     for (const CallName& n : outs) hp.outputNameText.push_back(n.text);
     hp.lambda = call.lambda;
     hp.brace = e.pieces.size();
-    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace) : copy("{", b.openBrace));
+    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace)
+                                              : copy("{", b.openBrace));
     le.headerEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(e));
     le.pieces.push_back(std::move(hp));
@@ -371,7 +373,8 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     Edit end;
     end.begin = b.closeBrace;
     end.end = b.closeBrace + (isDigraph(b.closeBrace) ? 2 : 1);
-    end.pieces.push_back(isDigraph(b.closeBrace) ? synth("}", b.closeBrace) : copy("}", b.closeBrace));
+    end.pieces.push_back(isDigraph(b.closeBrace) ? synth("}", b.closeBrace)
+                                                 : copy("}", b.closeBrace));
     end.pieces.push_back(synth(");", b.closeBrace));
     le.endEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(end));
