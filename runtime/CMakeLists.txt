@@ -4,8 +4,6 @@ add_library(ces_runtime
   src/config.cpp
   src/density.cpp
   src/engine.cpp
-  src/fa.cpp
-  src/learn.cpp
   src/library.cpp
   src/multiply.cpp
   src/parallel.cpp

@@ -46,7 +46,7 @@ struct fa_name {
 
 namespace detail {
 
-// The type-independent part of fa<>; compiled (fa.cpp).
+// The type-independent part of fa<>; compiled (src/learn/evaluation.cpp).
 class fa_core {
 public:
   enum class output { plain, categorical, histogram, histograms };

@@ -54,7 +54,7 @@ struct fa_state {
 };
 
 // Evaluation order: each record gets the next number, so that when a value carries more parts
-// than it may keep, the newest evaluation's stays (see bound_parts in learn.cpp).
+// than it may keep, the newest evaluation's stays (see bound_parts in src/learn/scores.cpp).
 std::uint64_t next_record_serial();
 
 // The inputs one evaluation of an approximator saw (rows x input_size, row-major).
@@ -86,7 +86,7 @@ struct sample_scores {
 };
 using scores_ptr = std::shared_ptr<const sample_scores>;
 
-// ---- propagation primitives (learn.cpp) ----
+// ---- propagation primitives (src/learn/scores.cpp) ----
 // Result sample k took source sample idx[k].
 scores_ptr gather_scores(const scores_ptr& s, const std::vector<std::uint32_t>& idx);
 // Row-aligned sum of two score sets over the same n samples (either may be null).

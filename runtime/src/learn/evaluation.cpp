@@ -1,5 +1,6 @@
-// fa<In, Out>'s compiled part: shape inference and checks, output distributions with their
-// scores, and train() for continuous values (designs in fa.hpp, learn.hpp, train.hpp).
+// Evaluation of fa<In, Out>: shape inference and checks, output distributions with their score
+// parts, and train() for continuous values (designs in fa.hpp, learn.hpp, train.hpp). Input
+// standardisation is in standardisation.hpp, the --weights session in weights_session.cpp.
 #include <ces/config.hpp>
 #include <ces/engine.hpp>
 #include <ces/error.hpp>
@@ -15,27 +16,13 @@
 #include <cmath>
 #include <limits>
 
-#include "density.hpp"
+#include "../density.hpp"
+#include "standardisation.hpp"
+#include "weights_session.hpp"
+#include "../fnv1a.hpp"
 
 namespace ces::detail {
 namespace {
-
-std::vector<std::weak_ptr<fa_state>>& registry() {
-  static std::vector<std::weak_ptr<fa_state>> r;
-  return r;
-}
-
-// The --weights session: the file's path, its entries when it existed, and the approximators
-// kept alive for saving (a program's approximators die with its main before the save).
-struct weights_session {
-  std::string path;
-  std::unique_ptr<weight_store> store;
-  std::vector<std::shared_ptr<fa_state>> kept;
-};
-std::unique_ptr<weights_session>& session() {
-  static std::unique_ptr<weights_session> s;
-  return s;
-}
 
 std::size_t structure_count(approximator_kind kind) {
   return kind == approximator_kind::twoLayerNeuronet ? 1 : 0;
@@ -51,90 +38,6 @@ void softmax(std::vector<double>& a) {
   for (double& v : a) v /= s;
 }
 
-// ---- input standardisation ----
-// A robot program hands its nets raw sensor units (sonar in cm, pixels in [0, 1] on a varying
-// background), and online training on them with tanh units stalls: large common-mode inputs
-// saturate the units or drown the signal. Shipped kinds therefore see each input standardised,
-// (x - mean) / sd, with running statistics over every evaluation in training mode (each
-// evaluation weighs 1 in total, spread over its rows, so a per-draw evaluation counts once);
-// outside training mode they stay as trained. Running means settle (the k-th evaluation moves
-// them by 1/k), so the function the net learns stops shifting early in a long training run. The
-// statistics are an approximator-shaped record (kind "inputStandardizer", shape {I}, values
-// [mean (I), M2 (I), total weight]) so that weight files store and check them like any entry.
-
-class input_stats final : public approximator {
-public:
-  explicit input_stats(std::size_t in) : in_(in), p_(2 * in + 1, 0.0) {}
-  std::string kind() const override { return "inputStandardizer"; }
-  std::size_t input_size() const override { return in_; }
-  std::size_t output_size() const override { return in_; }
-  std::vector<std::size_t> shape() const override { return {in_}; }
-  std::span<double> parameters() override { return p_; }
-  std::span<const double> parameters() const override { return p_; }
-  void forward(const double* in, double* out) const override {
-    const double* mean = p_.data();
-    const double* m2 = p_.data() + in_;
-    const double w = p_[2 * in_];
-    for (std::size_t i = 0; i < in_; ++i) {
-      const double sd = w > 0.0 ? std::sqrt(m2[i] / w) : 0.0;
-      out[i] = sd > 1e-9 ? (in[i] - mean[i]) / sd : in[i] - mean[i];
-    }
-  }
-  void backward(const double*, const double*, double*) const override {} // not trained
-  // Weighted Welford update with one input row of weight w.
-  void observe(const double* x, double w) {
-    double* mean = p_.data();
-    double* m2 = p_.data() + in_;
-    double& total = p_[2 * in_];
-    total += w;
-    const double f = w / total;
-    for (std::size_t i = 0; i < in_; ++i) {
-      const double d = x[i] - mean[i];
-      mean[i] += f * d;
-      m2[i] += w * d * (x[i] - mean[i]);
-    }
-  }
-
-private:
-  std::size_t in_;
-  std::vector<double> p_;
-};
-
-// A shipped kind behind its input statistics: the same kind, shape and parameters (weight files
-// see the kind itself), evaluated and differentiated at the standardised input.
-class standardised final : public approximator {
-public:
-  standardised(std::unique_ptr<approximator> inner)
-      : inner_(std::move(inner)), stats_(inner_->input_size()), buf_(inner_->input_size()) {}
-  std::string kind() const override { return inner_->kind(); }
-  std::size_t input_size() const override { return inner_->input_size(); }
-  std::size_t output_size() const override { return inner_->output_size(); }
-  std::vector<std::size_t> shape() const override { return inner_->shape(); }
-  std::span<double> parameters() override { return inner_->parameters(); }
-  std::span<const double> parameters() const override { return inner_->parameters(); }
-  void forward(const double* in, double* out) const override {
-    stats_.forward(in, buf_.data());
-    inner_->forward(buf_.data(), out);
-  }
-  void backward(const double* in, const double* v, double* grad) const override {
-    stats_.forward(in, buf_.data());
-    inner_->backward(buf_.data(), v, grad);
-  }
-  input_stats& stats() { return stats_; }
-
-private:
-  std::unique_ptr<approximator> inner_;
-  input_stats stats_;
-  mutable std::vector<double> buf_;
-};
-
-// Training mode: the statistics learn from this evaluation's input rows.
-void observe_inputs(fa_state& st, const double* x, double weight) {
-  if (st.inputs && training()) static_cast<input_stats*>(st.inputs)->observe(x, weight);
-}
-
-std::string stats_entry(const std::string& name) { return name + ":inputs"; }
-
 std::size_t draw_from(const std::vector<double>& p) {
   double u = uniform01();
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -144,6 +47,29 @@ std::size_t draw_from(const std::vector<double>& p) {
   return p.size() - 1;
 }
 
+// The score row of a draw of class c from softmax probabilities p[0..k): e_c - p.
+void score_row(double* row, const double* p, std::size_t k, std::size_t c) {
+  for (std::size_t j = 0; j < k; ++j) row[j] = (c == j ? 1.0 : 0.0) - p[j];
+}
+
+// A record of this evaluation for the score parts, with its input rows.
+std::shared_ptr<fa_record> new_record(const std::shared_ptr<fa_state>& owner, const double* in,
+                                      std::size_t n) {
+  auto rec = std::make_shared<fa_record>();
+  rec->owner = owner;
+  rec->inputs.assign(in, in + n);
+  return rec;
+}
+
+// A record of a per-draw evaluation of `rows` input rows (appended as they are evaluated).
+std::shared_ptr<fa_record> new_rows_record(const std::shared_ptr<fa_state>& owner,
+                                           std::size_t rows) {
+  auto rec = std::make_shared<fa_record>();
+  rec->owner = owner;
+  rec->rows = rows;
+  return rec;
+}
+
 // The score part of draws from a softmax: a draw of class c has coefficients e_c - p.
 // Shared probabilities (one input): a table of one row per class, samples pick their class.
 score_part classes_part(const std::shared_ptr<fa_record>& rec, const std::vector<double>& p,
@@ -151,7 +77,7 @@ score_part classes_part(const std::shared_ptr<fa_record>& rec, const std::vector
   const std::size_t k = p.size();
   auto table = std::make_shared<std::vector<double>>(k * k);
   for (std::size_t c = 0; c < k; ++c)
-    for (std::size_t j = 0; j < k; ++j) (*table)[c * k + j] = (c == j ? 1.0 : 0.0) - p[j];
+    score_row(table->data() + c * k, p.data(), k, c);
   score_part part;
   part.rec = rec;
   part.k = k;
@@ -167,7 +93,7 @@ score_part per_draw_part(const std::shared_ptr<fa_record>& rec, std::size_t k,
   auto rows = std::make_shared<std::vector<std::uint32_t>>(n);
   for (std::size_t i = 0; i < n; ++i) {
     (*rows)[i] = static_cast<std::uint32_t>(i);
-    for (std::size_t j = 0; j < k; ++j) (*table)[i * k + j] = (cls[i] == j ? 1.0 : 0.0) - probs[i * k + j];
+    score_row(table->data() + i * k, probs.data() + i * k, k, cls[i]);
   }
   score_part part;
   part.rec = rec;
@@ -254,36 +180,6 @@ void fa_core::check_dims() {
   if (out_dim_ == 0) out_dim_ = out_ == output::categorical ? 2 : 1;
 }
 
-// Registers the approximator and, under --weights, loads its entry.
-void fa_core::attach() {
-  registry().push_back(state_);
-  if (auto& ws = session()) {
-    ws->kept.push_back(state_);
-    if (ws->store) {
-      std::string kind;
-      std::vector<std::size_t> shape;
-      if (!ws->store->find(state_->name, kind, shape) || shape.empty())
-        throw error(fmt::format("weight file '{}', approximator '{}': the file has no approximator "
-                                "of this name (the program declares it); nothing was loaded",
-                                ws->path, state_->name));
-      // A Table 1 declaration takes its input size from the entry (the first shape entry: every
-      // kind's shape starts with its input size, docs/learning.md).
-      if (!in_dim_) in_dim_ = shape.front();
-      ensure(in_dim_);
-      ws->store->load_into(state_->name, *state_->model); // checks kind and shape
-      if (state_->inputs) {
-        // A file written before inputs were standardised has no statistics: its weights were
-        // trained on raw inputs, which frozen empty statistics (mean 0, no scaling) reproduce.
-        if (ws->store->find(stats_entry(state_->name), kind, shape))
-          ws->store->load_into(stats_entry(state_->name), *state_->inputs);
-        else
-          state_->inputs = nullptr; // and the wrapper keeps mean 0, no scaling
-      }
-      return;
-    }
-  }
-  if (in_dim_) ensure(in_dim_);
-}
 
 std::size_t fa_core::raw_outputs() const {
   return out_ == output::histogram    ? fa_histogram_bins
@@ -332,8 +228,10 @@ void fa_core::ensure(std::size_t in) {
   }
   // Initial parameters depend on the program's seed and the approximator's name only, so adding
   // an approximator does not change the others, nor the program's random stream.
-  unsigned long long h = 1469598103934665603ull ^ current_seed();
-  for (char c : state_->name) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  // (The basis 1469598103934665603 is not FNV's standard one; the initial parameters of every
+  // weight file trained so far depend on it.)
+  const std::uint64_t h = fnv1a64_bytes(1469598103934665603ull ^ current_seed(),
+                                        state_->name.data(), state_->name.size());
   auto kind = make_approximator(kind_, in, raw, structure_, h);
   if (!config().standardize_inputs) {
     state_->model = std::move(kind);
@@ -360,9 +258,7 @@ prob<int> fa_core::eval_categorical(const double* in, std::size_t n) {
   for (std::size_t c = 0; c < k; ++c) v[c] = static_cast<int>(c);
   scores_ptr scores;
   if (want_scores()) {
-    auto rec = std::make_shared<fa_record>();
-    rec->owner = state_;
-    rec->inputs.assign(in, in + n);
+    auto rec = new_record(state_, in, n);
     std::vector<std::size_t> cls(k);
     for (std::size_t c = 0; c < k; ++c) cls[c] = c;
     auto s = std::make_shared<sample_scores>();
@@ -388,9 +284,7 @@ prob<double> fa_core::eval_histogram(const double* in, std::size_t n) {
   }
   scores_ptr scores;
   if (want_scores()) {
-    auto rec = std::make_shared<fa_record>();
-    rec->owner = state_;
-    rec->inputs.assign(in, in + n);
+    auto rec = new_record(state_, in, n);
     auto s = std::make_shared<sample_scores>();
     s->n = count;
     s->parts.push_back(classes_part(rec, p, cls));
@@ -431,11 +325,7 @@ void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in
               std::shared_ptr<fa_record>& rec) {
   const std::size_t m = d.idx.size();
   const bool scored = want_scores();
-  if (scored) {
-    rec = std::make_shared<fa_record>();
-    rec->owner = state;
-    rec->rows = m;
-  }
+  if (scored) rec = new_rows_record(state, m);
   cls.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     const double* x = row_data(in, d.idx[i]);
@@ -518,15 +408,12 @@ prob<std::vector<double>> fa_core::eval_histograms(const double* in, std::size_t
   }
   scores_ptr scores;
   if (want_scores()) {
-    auto rec = std::make_shared<fa_record>();
-    rec->owner = state_;
-    rec->inputs.assign(in, in + n);
+    auto rec = new_record(state_, in, n);
     // Table row (d, b): e_(d,b) - p_d on element d's block, 0 elsewhere; one part per element.
     auto table = std::make_shared<std::vector<double>>(raw * raw, 0.0);
     for (std::size_t d = 0; d < dims; ++d)
       for (std::size_t b = 0; b < bins; ++b)
-        for (std::size_t j = 0; j < bins; ++j)
-          (*table)[(d * bins + b) * raw + d * bins + j] = (b == j ? 1.0 : 0.0) - p[d * bins + j];
+        score_row(table->data() + (d * bins + b) * raw + d * bins, p.data() + d * bins, bins, b);
     auto s = std::make_shared<sample_scores>();
     s->n = count;
     for (std::size_t d = 0; d < dims; ++d) {
@@ -565,11 +452,7 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
   const std::size_t bins = fa_histogram_bins;
   std::shared_ptr<fa_record> rec;
   std::vector<double> coeff;
-  if (scored) {
-    rec = std::make_shared<fa_record>();
-    rec->owner = state;
-    rec->rows = m;
-  }
+  if (scored) rec = new_rows_record(state, m);
   std::vector<std::vector<double>> v(m);
   std::size_t raw = 0;
   for (std::size_t i = 0; i < m; ++i) {
@@ -585,7 +468,7 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
       std::vector<double> block(p.begin() + std::ptrdiff_t(e * bins), p.begin() + std::ptrdiff_t((e + 1) * bins));
       const std::size_t b = draw_from(block);
       v[i][e] = (static_cast<double>(b) + uniform01()) / static_cast<double>(bins);
-      for (std::size_t j = 0; j < bins; ++j) c[e * bins + j] = (b == j ? 1.0 : 0.0) - block[j];
+      score_row(c.data() + e * bins, block.data(), bins, b);
     }
     if (scored) {
       rec->inputs.insert(rec->inputs.end(), x, x + n);
@@ -621,17 +504,6 @@ prob<double> fa_core::eval_histogram(const prob<std::vector<double>>& in) {
 prob<int> fa_core::eval_categorical(const prob<double>& in) { return categorical_per_draw(*this, state_, in); }
 prob<double> fa_core::eval_histogram(const prob<double>& in) { return histogram_per_draw(*this, state_, in); }
 
-std::vector<named_approximator> live_approximators() {
-  std::vector<named_approximator> out;
-  auto& r = registry();
-  r.erase(std::remove_if(r.begin(), r.end(), [](const auto& w) { return w.expired(); }), r.end());
-  for (const auto& w : r) {
-    auto s = w.lock();
-    if (s->model) out.push_back({s->name, s->model.get()});
-    if (s->model && s->inputs) out.push_back({stats_entry(s->name), s->inputs});
-  }
-  return out;
-}
 
 void train_continuous(const prob<double>& x, double target, const char* label) {
   if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
@@ -661,33 +533,3 @@ void train_continuous(const prob<double>& x, double target, const char* label) {
 
 } // namespace ces::detail
 
-namespace ces {
-
-void use_weights_file(const std::string& path) {
-  auto ws = std::make_unique<detail::weights_session>();
-  ws->path = path;
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    ws->store = std::make_unique<weight_store>(path);
-  } else if (!training()) {
-    throw error(fmt::format("weight file '{}' does not exist (without --train the weights must "
-                            "come from a file)",
-                            path));
-  }
-  detail::session() = std::move(ws);
-}
-
-void finish_weights() {
-  auto ws = std::move(detail::session());
-  if (!ws) return;
-  if (ws->store) {
-    const auto left = ws->store->unclaimed();
-    if (!left.empty())
-      throw error(fmt::format("weight file '{}' has approximators the program did not create: {}; "
-                              "nothing was saved",
-                              ws->path, fmt::join(left, ", ")));
-  }
-  if (training()) save_weights(ws->path, detail::live_approximators());
-}
-
-} // namespace ces

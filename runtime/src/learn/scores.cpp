@@ -1,4 +1,5 @@
-// Score propagation and gradient application (design in learn.hpp).
+// Score propagation, back-propagation into the approximators and gradient application (design
+// in learn.hpp).
 #include <ces/error.hpp>
 #include <ces/learn.hpp>
 #include <ces/robot.hpp>
@@ -24,9 +25,8 @@ std::uint32_t input_row(const score_part& p, std::uint32_t t) {
 }
 
 // Keep at most max_parts, dropping the oldest first: the most Bayes updates carried, and among
-// equally old parts the earliest evaluations. Ties used to keep list order, so an approximator
-// evaluated on an input that already carried max_parts parts of age 0 lost its own, fresh part:
-// it got no gradient at all (Table 1's netX, whose input newSonar piles up theta's parts).
+// equally old parts the earliest evaluations, so that an approximator evaluated on an input that
+// already carries max_parts parts of age 0 keeps its own, fresh part (and gets its gradient).
 void bound_parts(sample_scores& s) {
   if (s.parts.size() <= max_parts) return;
   std::stable_sort(s.parts.begin(), s.parts.end(), [](const score_part& a, const score_part& b) {

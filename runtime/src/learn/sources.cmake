@@ -1,18 +1,20 @@
-# The numeric layer of learning (spec §5): the shipped approximator kinds, the Adam optimiser and
-# weight files. Included from runtime/CMakeLists.txt; Eigen and nlohmann-json stay private (they
-# are header-only and must not appear in the installed package's link interface).
+# Learning (spec §5): function approximators' evaluation and scores, input standardisation
+# (standardisation.hpp), the shipped kinds, the Adam step, weight files and the --weights
+# session. Included from runtime/CMakeLists.txt; Eigen and nlohmann-json stay private (they are
+# header-only and must not appear in the installed package's link interface).
 find_package(nlohmann_json 3 REQUIRED)
 
 target_sources(ces_runtime PRIVATE
-  # --- learning sources (add further src/learn files here) ---
-  ${CMAKE_CURRENT_LIST_DIR}/approximators.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/optimizer.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/weights.cpp
-  # --- end of learning sources ---
+  ${CMAKE_CURRENT_LIST_DIR}/evaluation.cpp      # fa<In, Out>: shapes, outputs and their scores
+  ${CMAKE_CURRENT_LIST_DIR}/scores.cpp          # score propagation, gradients, train() bookkeeping
+  ${CMAKE_CURRENT_LIST_DIR}/shipped_kinds.cpp   # the linear and twoLayerNeuronet approximators
+  ${CMAKE_CURRENT_LIST_DIR}/adam_step.cpp       # the training step: Adam's update
+  ${CMAKE_CURRENT_LIST_DIR}/weight_files.cpp    # weight files: format, checksum, save and load
+  ${CMAKE_CURRENT_LIST_DIR}/weights_session.cpp # --weights: load at construction, save at exit
 )
 target_link_libraries(ces_runtime PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # Adam's update loop is vectorised with `#pragma omp simd` (-fopenmp-simd: the pragma only, no
 # OpenMP runtime); without errno (nothing in the file reads it) sqrt is one instruction instead of
 # a call guarded by a branch, which is what lets the loop vectorise. Neither changes a result.
-set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/optimizer.cpp PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/adam_step.cpp PROPERTIES
                             COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")

@@ -25,6 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../fnv1a.hpp"
+
 #include <atomic>
 #include <cerrno>
 #include <charconv>
@@ -53,13 +55,7 @@ constexpr const char* checksum_prefix = "fnv1a64:";
 
 class fnv1a64 {
 public:
-  void bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t k = 0; k < n; ++k) {
-      h_ ^= p[k];
-      h_ *= 0x100000001b3ULL;
-    }
-  }
+  void bytes(const void* data, std::size_t n) { h_ = detail::fnv1a64_bytes(h_, data, n); }
   void u64(std::uint64_t x) {
     unsigned char b[8];
     for (int k = 0; k < 8; ++k) b[k] = static_cast<unsigned char>(x >> (8 * k));
@@ -72,7 +68,7 @@ public:
   std::uint64_t value() const { return h_; }
 
 private:
-  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+  std::uint64_t h_ = detail::fnv1a64_basis;
 };
 
 struct entry {
