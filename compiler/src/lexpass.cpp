@@ -383,8 +383,8 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     Edit e;
     e.begin = lex.main.nameOffset;
     e.end = lex.main.nameOffset + 4;
-    e.pieces.push_back(
-        synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain, lex.main.nameOffset));
+    e.pieces.push_back(synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain,
+                             lex.main.nameOffset));
     le.edits.push_back(std::move(e));
     if (lex.main.hasBody) {
       // Flowing off the end of main returns 0; of any other function it does not.

@@ -139,7 +139,7 @@ SemaOutput analyze(const SemaInput& in) {
   sema::mergeDiagnostics(collector.diags, state, ran, out);
   out.lifts = std::move(state.lifts);
   out.insertions = std::move(state.insertions);
-  if (state.retyped) out.recheck = true;  // the retyped program is parsed again
+  if (state.retyped) out.recheck = true; // the retyped program is parsed again
   return out;
 }
 

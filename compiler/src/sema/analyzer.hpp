@@ -33,7 +33,7 @@ using GenRanges = std::vector<std::pair<std::size_t, std::size_t>>; // generated
 // What one analysis finds, for the diagnostics merge and for translate().
 struct State {
   const SemaInput* in = nullptr;
-  struct Mine {  // a diagnostic of cesc's own, at a .ces offset
+  struct Mine { // a diagnostic of cesc's own, at a .ces offset
     std::size_t origin;
     Severity severity;
     std::string message;
@@ -41,9 +41,9 @@ struct State {
   std::vector<Mine> mine;
   GenRanges conditionRanges; // prob<> conditions: their "to 'bool'" errors are cesc's to report
   std::vector<Lift> lifts;
-  GenRanges liftRanges;      // lifted statements: their errors are rechecked after lifting
+  GenRanges liftRanges; // lifted statements: their errors are rechecked after lifting
   std::vector<Insertion> insertions;
-  GenRanges trainRanges;     // `x.train` on a double: x is retyped
+  GenRanges trainRanges; // `x.train` on a double: x is retyped
   bool retyped = false;
   // per header name: what Clang resolved it to
   struct NameRef {
@@ -138,9 +138,9 @@ private:
   clang::ASTContext& ctx_;
   clang::SourceManager& sm_;
   std::unordered_map<std::size_t, int> lambdas_; // generated offset of a problock's lambda
-  std::vector<int> contexts_; // per enclosing function: its problock, or -1
-  std::vector<int> blocks_;   // enclosing problock bodies
-  int lifting_ = 0;           // depth of lifted `if`s around the traversal
+  std::vector<int> contexts_;                    // per enclosing function: its problock, or -1
+  std::vector<int> blocks_;                      // enclosing problock bodies
+  int lifting_ = 0;                              // depth of lifted `if`s around the traversal
   std::set<std::pair<int, const clang::VarDecl*>> warned_;
   std::map<const clang::FunctionDecl*, Effects> effects_;
   std::map<const clang::FunctionDecl*, std::string> effectWhy_;

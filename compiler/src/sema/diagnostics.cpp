@@ -18,12 +18,21 @@ void Collector::HandleDiagnostic(DiagnosticsEngine::Level level, const clang::Di
   DiagnosticConsumer::HandleDiagnostic(level, info);
   RawDiag d;
   switch (level) {
-  case DiagnosticsEngine::Ignored: return;
-  case DiagnosticsEngine::Note: d.severity = Severity::Note; break;
+  case DiagnosticsEngine::Ignored:
+    return;
+  case DiagnosticsEngine::Note:
+    d.severity = Severity::Note;
+    break;
   case DiagnosticsEngine::Remark:
-  case DiagnosticsEngine::Warning: d.severity = Severity::Warning; break;
-  case DiagnosticsEngine::Error: d.severity = Severity::Error; break;
-  case DiagnosticsEngine::Fatal: d.severity = Severity::Fatal; break;
+  case DiagnosticsEngine::Warning:
+    d.severity = Severity::Warning;
+    break;
+  case DiagnosticsEngine::Error:
+    d.severity = Severity::Error;
+    break;
+  case DiagnosticsEngine::Fatal:
+    d.severity = Severity::Fatal;
+    break;
   }
   d.id = info.getID();
   llvm::SmallString<256> msg;
@@ -142,7 +151,7 @@ void mergeDiagnostics(const std::vector<RawDiag>& raw, State& state, bool ran, S
         }
         if (r.message.rfind("member reference base type", 0) == 0 &&
             contains(state.trainRanges, r.gen)) {
-          dropping = true;  // `x.train(t)` on a double: x becomes a ces::tracked_double
+          dropping = true; // `x.train(t)` on a double: x becomes a ces::tracked_double
           continue;
         }
         if (contains(state.liftRanges, r.gen)) {
@@ -198,7 +207,7 @@ void mergeDiagnostics(const std::vector<RawDiag>& raw, State& state, bool ran, S
   }
   const bool fatal = std::any_of(raw.begin(), raw.end(),
                                  [](const RawDiag& r) { return r.severity == Severity::Fatal; });
-  if (fatal) state.mine.clear();  // the AST is incomplete after a fatal error
+  if (fatal) state.mine.clear(); // the AST is incomplete after a fatal error
   for (const State::Mine& m : state.mine)
     groups.push_back(Group{m.origin == npos ? 0 : m.origin,
                            {makeDiagnostic(src, m.origin, m.severity, m.message)}});

@@ -11,14 +11,17 @@ namespace {
 // system header).
 bool isPureLibraryName(llvm::StringRef n) {
   static const std::set<std::string> names = {
-      "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "asinh",
-      "acosh", "atanh", "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "sqrt", "cbrt",
-      "pow", "fabs", "abs", "labs", "llabs", "floor", "ceil", "round", "lround", "llround",
-      "trunc", "rint", "nearbyint", "fmod", "remainder", "hypot", "fmin", "fmax", "fdim", "fma",
-      "copysign", "isnan", "isinf", "isfinite", "isnormal", "signbit", "min", "max", "clamp",
-      "move", "forward", "size", "begin", "end", "cbegin", "cend", "data", "empty", "get",
-      "make_pair", "make_tuple", "to_string", "strlen", "strcmp", "memcmp", "toupper",
-      "tolower", "isdigit", "isalpha", "isspace"};
+      "sin",       "cos",       "tan",    "asin",     "acos",     "atan",      "atan2",
+      "sinh",      "cosh",      "tanh",   "asinh",    "acosh",    "atanh",     "exp",
+      "exp2",      "expm1",     "log",    "log2",     "log10",    "log1p",     "sqrt",
+      "cbrt",      "pow",       "fabs",   "abs",      "labs",     "llabs",     "floor",
+      "ceil",      "round",     "lround", "llround",  "trunc",    "rint",      "nearbyint",
+      "fmod",      "remainder", "hypot",  "fmin",     "fmax",     "fdim",      "fma",
+      "copysign",  "isnan",     "isinf",  "isfinite", "isnormal", "signbit",   "min",
+      "max",       "clamp",     "move",   "forward",  "size",     "begin",     "end",
+      "cbegin",    "cend",      "data",   "empty",    "get",      "make_pair", "make_tuple",
+      "to_string", "strlen",    "strcmp", "memcmp",   "toupper",  "tolower",   "isdigit",
+      "isalpha",   "isspace"};
   return names.count(n.str()) != 0;
 }
 
@@ -151,7 +154,7 @@ void Scan::write(const Expr* e) {
   }
   if (isa<CallExpr>(e) || isa<CXXConstructExpr>(e) || isa<CXXTemporaryObjectExpr>(e) ||
       isa<CXXFunctionalCastExpr>(e) || isa<MaterializeTemporaryExpr>(e))
-    return;  // a temporary
+    return; // a temporary
   problem(at->getBeginLoc(), "changes state outside the statement");
 }
 
@@ -172,7 +175,7 @@ void Scan::written(const ValueDecl* d, const Expr* at) {
 bool Scan::allowedCall(const FunctionDecl* fd, std::string& why) {
   if (fd->isOverloadedOperator() ||
       (isa<CXXMethodDecl>(fd) && !cast<CXXMethodDecl>(fd)->isStatic()))
-    return true;  // their effects are on their (reference) operands, checked at the call
+    return true; // their effects are on their (reference) operands, checked at the call
   if (fd->isConstexpr() || fd->hasAttr<PureAttr>() || fd->hasAttr<ConstAttr>()) return true;
   const llvm::StringRef name = fd->getName().empty() ? llvm::StringRef() : fd->getName();
   if (inNamespace(fd, "ces")) return name != "seed" && name != "set_training";
@@ -184,7 +187,7 @@ bool Scan::allowedCall(const FunctionDecl* fd, std::string& why) {
 
 bool Scan::VisitCallExpr(CallExpr* c) {
   const FunctionDecl* fd = c->getDirectCallee();
-  if (!fd && c->containsErrors()) return true;  // see VisitRecoveryExpr
+  if (!fd && c->containsErrors()) return true; // see VisitRecoveryExpr
   if (!fd) {
     if (!isa<CXXPseudoDestructorExpr>(c->getCallee()))
       problem(c->getBeginLoc(), "calls a function through a pointer, which may have effects");

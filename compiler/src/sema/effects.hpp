@@ -26,14 +26,20 @@ public:
   std::vector<const ValueDecl*> reads, writes;
   struct Problem {
     std::size_t gen;
-    std::string what;  // "changes 'n', which is not a prob<> variable" ...
+    std::string what; // "changes 'n', which is not a prob<> variable" ...
   };
   std::vector<Problem> problems;
 
   bool TraverseLambdaExpr(LambdaExpr* l);
-  bool TraverseWhileStmt(WhileStmt* s) { return loop([&] { return Base::TraverseWhileStmt(s); }); }
-  bool TraverseForStmt(ForStmt* s) { return loop([&] { return Base::TraverseForStmt(s); }); }
-  bool TraverseDoStmt(DoStmt* s) { return loop([&] { return Base::TraverseDoStmt(s); }); }
+  bool TraverseWhileStmt(WhileStmt* s) {
+    return loop([&] { return Base::TraverseWhileStmt(s); });
+  }
+  bool TraverseForStmt(ForStmt* s) {
+    return loop([&] { return Base::TraverseForStmt(s); });
+  }
+  bool TraverseDoStmt(DoStmt* s) {
+    return loop([&] { return Base::TraverseDoStmt(s); });
+  }
   bool TraverseCXXForRangeStmt(CXXForRangeStmt* s) {
     return loop([&] { return Base::TraverseCXXForRangeStmt(s); });
   }
@@ -56,7 +62,7 @@ public:
   // Code that does not compile before lifting (a member of the base type called on a prob<>
   // variable, ...): every prob<> variable in it counts as assigned, so that it is an output.
   bool VisitRecoveryExpr(RecoveryExpr* r) {
-    if (functionMode_ || probCondition(r)) return true;  // a prob<> condition: only read
+    if (functionMode_ || probCondition(r)) return true; // a prob<> condition: only read
     struct Refs : RecursiveASTVisitor<Refs> {
       std::vector<const VarDecl*> vars;
       bool VisitDeclRefExpr(DeclRefExpr* d) {

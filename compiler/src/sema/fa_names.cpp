@@ -15,9 +15,9 @@ bool Analyzer::VisitVarDecl(VarDecl* v) {
   if (ce->getNumArgs() > 0 && isCesClass(ce->getArg(0)->getType(), "fa_name")) return true;
   const std::size_t g = gen(ce->getParenOrBraceRange().getBegin());
   if (g == npos || !s_.in->generated->isCopied(g)) return true;
-  s_.insertions.push_back(Insertion{s_.in->generated->toOrigin(g) + 1,
-                                    "::ces::fa_name{\"" + v->getNameAsString() + "\"}" +
-                                        (ce->getNumArgs() ? ", " : "")});
+  s_.insertions.push_back(
+      Insertion{s_.in->generated->toOrigin(g) + 1, "::ces::fa_name{\"" + v->getNameAsString() +
+                                                       "\"}" + (ce->getNumArgs() ? ", " : "")});
   return true;
 }
 

@@ -101,14 +101,15 @@ void Analyzer::insideBlock(const Expr* cond, const Expr* pe, const char* kw) {
          std::string("the condition of this '") + kw + "' has type '" +
              typeName(pe->getType(), ctx_) +
              "' inside a problock body; list its prob<> variables in the problock's header "
-             "so that they are plain values here, or " + kAdvice);
+             "so that they are plain values here, or " +
+             kAdvice);
 }
 
 void Analyzer::loopCondition(Expr* cond, const char* kw) {
   const Expr* pe = cond ? probCondition(cond) : nullptr;
   if (!pe) return;
   condition(cond);
-  if (lifting_ > 0) return;  // plain once the enclosing if is lifted
+  if (lifting_ > 0) return; // plain once the enclosing if is lifted
   if (!blocks_.empty()) {
     insideBlock(cond, pe, kw);
     return;
@@ -125,7 +126,8 @@ void Analyzer::lift(IfStmt* s) {
   if (gb == npos || !g.isCopied(gb) || s->getBeginLoc().isMacroID()) {
     report(s->getBeginLoc(), Severity::Error,
            std::string("this 'if' has a probabilistic condition but comes from a macro, so cesc "
-                       "cannot run it per draw; ") + kAdvice);
+                       "cannot run it per draw; ") +
+               kAdvice);
     return;
   }
   SourceLocation endTok = sm_.getFileLoc(s->getEndLoc());

@@ -22,8 +22,9 @@ bool Analyzer::VisitCoreturnStmt(CoreturnStmt* r) {
 
 void Analyzer::leave(SourceLocation at, const std::string& kw) {
   report(at, Severity::Error,
-         "'" + kw + "' cannot leave a problock: its body runs once per joint draw of the "
-         "inputs; compute the outputs and let the body end normally");
+         "'" + kw +
+             "' cannot leave a problock: its body runs once per joint draw of the "
+             "inputs; compute the outputs and let the body end normally");
 }
 
 void Analyzer::unlisted(const DeclRefExpr* e, const ValueDecl* d, std::size_t g) {
@@ -32,7 +33,7 @@ void Analyzer::unlisted(const DeclRefExpr* e, const ValueDecl* d, std::size_t g)
   const BlockSite& site = s_.in->blocks[static_cast<std::size_t>(blocks_.back())];
   if (g == npos || g <= site.bodyBegin || g >= site.bodyEnd) return;
   const std::size_t dg = gen(v->getLocation());
-  if (dg != npos && dg > site.bodyBegin && dg < site.bodyEnd) return;  // declared in the body
+  if (dg != npos && dg > site.bodyBegin && dg < site.bodyEnd) return; // declared in the body
   if (!warned_.insert({blocks_.back(), v}).second) return;
   report(e->getLocation(), Severity::Warning,
          "prob<> variable '" + v->getNameAsString() + "' is used inside the " + site.keyword +
@@ -45,8 +46,8 @@ void Analyzer::checkHeaders() {
     const BlockSite& site = s_.in->blocks[static_cast<std::size_t>(n.block)];
     const std::string& name = n.output ? site.outputText[n.index] : site.inputText[n.index];
     const std::size_t at = s_.in->generated->toOrigin(g);
-    const bool variable = n.decl && (isa<VarDecl>(n.decl) || isa<FieldDecl>(n.decl) ||
-                                     isa<BindingDecl>(n.decl));
+    const bool variable =
+        n.decl && (isa<VarDecl>(n.decl) || isa<FieldDecl>(n.decl) || isa<BindingDecl>(n.decl));
     if (!variable) {
       std::string what = "is not declared";
       if (n.decl) {
@@ -69,8 +70,8 @@ void Analyzer::checkHeaders() {
       if (!isProbType(n.type)) {
         reportOrigin(at, Severity::Error,
                      "output '" + name + "' of a " + site.keyword +
-                         " must be a prob<> variable, but it has type '" +
-                         typeName(n.type, ctx_) + "'");
+                         " must be a prob<> variable, but it has type '" + typeName(n.type, ctx_) +
+                         "'");
         s_.badBlocks.insert(n.block);
       } else if (n.type.getNonReferenceType().isConstQualified()) {
         reportOrigin(at, Severity::Error,

@@ -56,10 +56,12 @@ bool Analyzer::VisitCallExpr(CallExpr* c) {
   const std::string name = dre->getDecl()->getNameAsString();
   const auto* v = dyn_cast<VarDecl>(dre->getDecl());
   if (!v || isa<ParmVarDecl>(v) || !v->isLocalVarDecl() || v->getType()->isReferenceType()) {
-    report(dre->getBeginLoc(), Severity::Error,
-           "'.train()' on '" + name + "': only a local variable of type 'double' can be trained "
-           "(cesc gives it the type 'ces::tracked_double'); not a parameter, a global, a static "
-           "or a reference; compute the value in a local 'double' and train that");
+    report(
+        dre->getBeginLoc(), Severity::Error,
+        "'.train()' on '" + name +
+            "': only a local variable of type 'double' can be trained "
+            "(cesc gives it the type 'ces::tracked_double'); not a parameter, a global, a static "
+            "or a reference; compute the value in a local 'double' and train that");
     return true;
   }
   if (!t->isSpecificBuiltinType(BuiltinType::Double)) {
