@@ -1,6 +1,7 @@
 # ces::runtime — the CES runtime library. Public headers in include/ces (no Eigen in them);
 # Eigen and the heavy numerics are compiled into the library.
 add_library(ces_runtime
+  src/atomic_file.cpp
   src/config.cpp
   src/density.cpp
   src/engine.cpp

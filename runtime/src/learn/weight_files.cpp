@@ -17,14 +17,15 @@
 //   u64 number of shape entries + each as u64, u64 number of parameters + each parameter's
 //   IEEE-754 binary64 bit pattern as u64; every u64 little-endian.
 //
-// Saving writes a temporary file beside the target (".<name>.tmp-<pid>-<n>"), fsyncs it, renames
-// it over the target and fsyncs the directory: a reader sees the old file or the new one, never a
-// mix. Loading parses and checks everything, then writes all parameters; it only reads the file.
+// Saving writes the file atomically (atomic_file.hpp): a reader sees the old file or the new one,
+// never a mix. Loading parses and checks everything, then writes all parameters; it only reads
+// the file.
 #include <ces/approximator.hpp>
 #include <ces/error.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include "../atomic_file.hpp"
 #include "../fnv1a.hpp"
 
 #include <atomic>
@@ -156,100 +157,6 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
-// Buffered output to the temporary file.
-class fd_sink {
-public:
-  fd_sink(int fd, const std::string& tmp) : fd_(fd), tmp_(tmp) { buf_.reserve(chunk + 256); }
-  std::string& buffer() { return buf_; }
-  void maybe_flush() {
-    if (buf_.size() >= chunk) flush();
-  }
-  void flush() {
-    const char* p = buf_.data();
-    std::size_t left = buf_.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd_, p, left);
-      if (n < 0) {
-        const int e = errno;
-        if (e == EINTR) continue;
-        throw error("cannot write temporary weight file '" + tmp_ + "' (" + errno_text(e) + ")");
-      }
-      p += n;
-      left -= std::size_t(n);
-    }
-    buf_.clear();
-  }
-
-private:
-  static constexpr std::size_t chunk = 1 << 16;
-  int fd_;
-  const std::string& tmp_;
-  std::string buf_;
-};
-
-template <class Produce>
-void atomic_write(const std::string& path, Produce produce) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  const std::string base = target.filename().string();
-  if (base.empty() || base == "." || base == "..")
-    throw error("cannot save weights to '" + path + "': not a file name");
-
-  static std::atomic<unsigned> counter{0};
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 1000 && fd < 0; ++attempt) {
-    tmp = (dir / ("." + base + ".tmp-" + std::to_string(::getpid()) + "-" +
-                  std::to_string(counter++)))
-              .string();
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    const int e = errno;
-    if (fd < 0 && e != EEXIST)
-      throw error("cannot save weights to '" + path + "': cannot create '" + tmp + "' (" +
-                  errno_text(e) + ")");
-  }
-  if (fd < 0)
-    throw error("cannot save weights to '" + path + "': no free temporary file name");
-
-  try {
-    // Keep the permissions of the file being replaced.
-    struct stat st;
-    if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode))
-      (void)::fchmod(fd, st.st_mode & 07777);
-    fd_sink sink(fd, tmp);
-    produce(sink);
-    sink.flush();
-    if (::fsync(fd) != 0) {
-      const int e = errno;
-      throw error("cannot save weights to '" + path + "': fsync of '" + tmp + "' failed (" +
-                  errno_text(e) + ")");
-    }
-    const int c = ::close(fd);
-    const int ce = errno;
-    fd = -1;
-    if (c != 0)
-      throw error("cannot save weights to '" + path + "': closing '" + tmp + "' failed (" +
-                  errno_text(ce) + ")");
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-      const int e = errno;
-      throw error("cannot save weights to '" + path + "': rename from '" + tmp + "' failed (" +
-                  errno_text(e) + ")");
-    }
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  // Make the rename itself durable. Some file systems refuse fsync on a directory; the file is
-  // complete and in place either way, so that is not an error.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    (void)::fsync(dfd);
-    ::close(dfd);
-  }
-}
 
 // ---- checks shared by save and load ----
 
@@ -487,7 +394,7 @@ void save_weights(const std::string& path, const std::vector<named_approximator>
                      json_string(kind, "the kind of '" + n.name + "'"), shape_text(shape), p});
   }
 
-  atomic_write(path, [&](fd_sink& out) {
+  detail::atomic_write_file(path, doing, "weight file", [&](detail::atomic_sink& out) {
     std::string& b = out.buffer();
     b += "{\n";
     b += "  \"format\": \"" + std::string(format_tag) + "\",\n";

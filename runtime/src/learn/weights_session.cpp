@@ -24,7 +24,9 @@ std::unique_ptr<weights_session>& session() {
   return s;
 }
 
-std::string stats_entry(const std::string& name) { return name + ":inputs"; }
+std::string stats_entry(const std::string& name) {
+  return name + ":inputs";
+}
 
 // Registers the approximator and, under --weights, loads its entry.
 void fa_core::attach() {
