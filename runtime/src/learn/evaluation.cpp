@@ -228,10 +228,10 @@ void fa_core::ensure(std::size_t in) {
   }
   // Initial parameters depend on the program's seed and the approximator's name only, so adding
   // an approximator does not change the others, nor the program's random stream.
-  // (The basis 1469598103934665603 is not FNV's standard one; the initial parameters of every
-  // weight file trained so far depend on it.)
-  const std::uint64_t h = fnv1a64_bytes(1469598103934665603ull ^ current_seed(),
-                                        state_->name.data(), state_->name.size());
+  // The basis is not FNV's standard one; initial parameters, and so trained weights, depend on it.
+  constexpr std::uint64_t basis = 1469598103934665603ull;
+  const std::uint64_t h =
+      fnv1a64_bytes(basis ^ current_seed(), state_->name.data(), state_->name.size());
   auto kind = make_approximator(kind_, in, raw, structure_, h);
   if (!config().standardize_inputs) {
     state_->model = std::move(kind);

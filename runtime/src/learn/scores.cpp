@@ -47,6 +47,19 @@ std::set<std::shared_ptr<fa_state>>& touched() {
   return t;
 }
 
+// The approximator's pending gradient, sized to its parameters (zeros when it was not).
+void size_pending(fa_state& st) {
+  const std::size_t params = st.model->parameters().size();
+  if (st.pending.size() != params) st.pending.assign(params, 0.0);
+}
+
+// Back-propagation: adds J(x)^T v, x the record's input row `row`, to the pending gradient of
+// the record's approximator (sized by size_pending).
+void backpropagate(const fa_record& rec, std::size_t row, const double* v) {
+  fa_state& st = *rec.owner;
+  st.model->backward(rec.inputs.data() + row * st.model->input_size(), v, st.pending.data());
+}
+
 // Sum of g_i * coefficients per input row of one part: the vectors to back-propagate.
 std::map<std::uint32_t, std::vector<double>> per_input_row(const score_part& p,
                                                            const std::vector<double>& g) {
@@ -204,12 +217,8 @@ void accumulate_gradient(const scores_ptr& s, const std::vector<double>& g) {
   if (!s) return;
   if (g.size() != s->n) throw error("internal: gradient weights and scores differ in size");
   for (const score_part& p : s->parts) {
-    fa_state& st = *p.rec->owner;
-    const std::size_t in = st.model->input_size();
-    const std::size_t params = st.model->parameters().size();
-    if (st.pending.size() != params) st.pending.assign(params, 0.0);
-    for (const auto& [row, v] : per_input_row(p, g))
-      st.model->backward(p.rec->inputs.data() + std::size_t(row) * in, v.data(), st.pending.data());
+    size_pending(*p.rec->owner);
+    for (const auto& [row, v] : per_input_row(p, g)) backpropagate(*p.rec, row, v.data());
     touched().insert(p.rec->owner);
   }
 }
@@ -296,12 +305,10 @@ void train_tracked(double value, const gradient_ptr& g, double target, const cha
   if (!g) return;
   const double err = value - target; // d/dv of (v - t)^2 / 2
   for (const gradient_entry& e : g->entries) {
-    fa_state& st = *e.rec->owner;
-    const std::size_t params = st.model->parameters().size();
-    if (st.pending.size() != params) st.pending.assign(params, 0.0);
+    size_pending(*e.rec->owner);
     std::vector<double> v(e.coeff.size());
     for (std::size_t k = 0; k < v.size(); ++k) v[k] = err * e.coeff[k];
-    st.model->backward(e.rec->inputs.data() + e.row * st.model->input_size(), v.data(), st.pending.data());
+    backpropagate(*e.rec, e.row, v.data());
     touched().insert(e.rec->owner);
   }
   apply_pending_gradients();
