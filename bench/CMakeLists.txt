@@ -4,3 +4,6 @@ find_package(benchmark REQUIRED)
 add_executable(ces_bench ces_bench.cpp)
 target_link_libraries(ces_bench PRIVATE ces::runtime benchmark::benchmark)
 target_compile_options(ces_bench PRIVATE -O3)
+
+# The mail robot's probes, built on request only (experiments/README.md).
+add_subdirectory(experiments)

@@ -37,6 +37,19 @@ add_test(NAME "runtime: a malformed CES_THREADS names the variable" COMMAND ces_
 set_tests_properties("runtime: a malformed CES_THREADS names the variable" PROPERTIES
   ENVIRONMENT "CES_THREADS=0" PASS_REGULAR_EXPRESSION "error: CES_THREADS='0' is not a whole number")
 
+# The kernel density estimate's values (runtime/kde_compare.cpp): written, then computed again and
+# compared bit for bit; the same program compares two builds.
+add_executable(ces_kde_compare runtime/kde_compare.cpp)
+target_link_libraries(ces_kde_compare PRIVATE ces::runtime)
+target_include_directories(ces_kde_compare PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+add_test(NAME "runtime: kde values written"
+         COMMAND ces_kde_compare write ${CMAKE_CURRENT_BINARY_DIR}/kde_values.bin)
+set_tests_properties("runtime: kde values written" PROPERTIES FIXTURES_SETUP kde_values)
+add_test(NAME "runtime: kde values the same when computed again"
+         COMMAND ces_kde_compare compare ${CMAKE_CURRENT_BINARY_DIR}/kde_values.bin)
+set_tests_properties("runtime: kde values the same when computed again" PROPERTIES
+                     FIXTURES_REQUIRED kde_values)
+
 # The installed package, used by a separate project (as fmt's find-package test does).
 add_test(NAME "package: install"
          COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/installed)

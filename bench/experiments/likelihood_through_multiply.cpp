@@ -5,9 +5,9 @@
 // wall distances in metres), and the prior is NORMAL1D(x + offset, variance) — Table 1's x has
 // a standard deviation of 3-7 cm. Prints the net's output (mean and standard deviation in cm)
 // every 2000 steps: a net that has learnt nothing gives about 200 +- 115 (uniform on [0, 400]).
-//   g++ -std=c++20 -O2 -I runtime/include bench/experiments/likelihood_through_multiply.cpp \
-//       build/runtime/libces.a -lfmt -pthread -o /tmp/ltm
-//   /tmp/ltm SD OFFSET_SD [STEPS]     e.g. /tmp/ltm 7 5; /tmp/ltm 50 20; /tmp/ltm 140 40; /tmp/ltm 0 0
+//   cmake --build build --target probe_likelihood_through_multiply
+//   build/bench/experiments/probe_likelihood_through_multiply SD OFFSET_SD [STEPS]
+//   e.g. SD OFFSET_SD = 7 5; 50 20; 140 40; 0 0
 // SD 0 trains the net's output directly (net(d) * 400).train(x), the reference.
 #include <ces/ces.hpp>
 

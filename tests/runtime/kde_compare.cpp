@@ -1,11 +1,11 @@
 // Check for work on the kernel density estimate (runtime/src/density.cpp): writes what kde1d
 // computes on a set of cases (log densities in the body, the far tails, gaps between clusters and
 // ties; equal and unequal weights; relative densities; responsibilities; multiply's posterior) to
-// a file, or compares against such a file from another build and prints the largest differences.
-//   g++ -std=c++20 -O2 -I runtime/include -I runtime/src bench/experiments/kde_compare.cpp \
-//       BUILD/runtime/libces.a -lfmt -pthread -o /tmp/kde_compare
-//   /tmp/kde_compare write old.bin      (with the old runtime)
-//   /tmp/kde_compare compare old.bin    (with the new one)
+// a file, or compares against such a file and prints the largest differences (exit status 1 when
+// any value differs). The test suite writes and compares within one build (the values are
+// deterministic); across builds:
+//   build-old/tests/ces_kde_compare write old.bin
+//   build/tests/ces_kde_compare compare old.bin
 #include <ces/ces.hpp>
 
 #include "density.hpp"
