@@ -6,6 +6,8 @@
 // contains `problock` is not rewritten (docs/compiler.md: the keyword must be written literally).
 #include <cesc/cesc.hpp>
 
+#include "problock_call.hpp"
+
 #include <clang/Basic/IdentifierTable.h>
 #include <clang/Basic/LangOptions.h>
 #include <clang/Basic/SourceLocation.h>
@@ -68,9 +70,10 @@ public:
       : text_(text), r_(r), lo_(cxxLangOptions()), toks_(tokenize(text, lo_)) {}
 
   void run() {
+    enum class Brace { Other, ProblockBody, MainBody };
     struct Open {
-      int kind;  // 0 other, 1 problock, 2 main
-      int block;
+      Brace kind;
+      int block; // ProblockBody: the problock's index
     };
     std::vector<Open> stack;
     std::vector<std::size_t> pendingBlockBrace;  // token index of a problock's '{' -> block
@@ -80,15 +83,15 @@ public:
     for (std::size_t i = 0; i < toks_.size(); ++i) {
       const Tok& t = toks_[i];
       if (t.is(clang::tok::l_brace)) {
-        Open o{0, -1};
+        Open o{Brace::Other, -1};
         if (!pendingBlockBrace.empty() && pendingBlockBrace.back() == i) {
-          o = Open{1, pendingBlock.back()};
+          o = Open{Brace::ProblockBody, pendingBlock.back()};
           pendingBlockBrace.pop_back();
           pendingBlock.pop_back();
           // `int main() problock (..) {`: not a body of main (Clang reports it); nothing to add
           if (i == mainBrace) r_.main.hasBody = false;
         } else if (i == mainBrace) {
-          o = Open{2, -1};
+          o = Open{Brace::MainBody, -1};
         }
         stack.push_back(o);
         continue;
@@ -97,8 +100,9 @@ public:
         if (stack.empty()) continue;  // unbalanced: Clang reports it
         Open o = stack.back();
         stack.pop_back();
-        if (o.kind == 1) r_.problocks[static_cast<std::size_t>(o.block)].closeBrace = t.offset;
-        if (o.kind == 2) {
+        if (o.kind == Brace::ProblockBody)
+          r_.problocks[static_cast<std::size_t>(o.block)].closeBrace = t.offset;
+        if (o.kind == Brace::MainBody) {
           r_.main.closeBrace = t.offset;
           r_.main.lastTokenEnd = toks_[i - 1].end();
           mainClosed = true;
@@ -109,7 +113,7 @@ public:
           startsStatement(i)) {
         int parent = -1;
         for (auto it = stack.rbegin(); it != stack.rend(); ++it)
-          if (it->kind == 1) {
+          if (it->kind == Brace::ProblockBody) {
             parent = it->block;
             break;
           }
@@ -133,7 +137,7 @@ public:
     if (r_.main.hasBody && !mainClosed)
       error(toks_[mainBrace].offset, "the body of main is never closed: expected '}'");
     for (const Open& o : stack)
-      if (o.kind == 1) {
+      if (o.kind == Brace::ProblockBody) {
         const ProblockInfo& b = r_.problocks[static_cast<std::size_t>(o.block)];
         error(b.keywordOffset, "the body of this " + b.keyword + " is never closed: expected '}'");
       }
@@ -170,8 +174,7 @@ private:
     return "'" + std::string(toks_[i].text) + "'";
   }
   bool isKeyword(std::string_view name) const {
-    // One table of the C++20 keywords, built once and only read (find() adds nothing): building
-    // it per run (8192 buckets) dominated the lexer pass on small inputs.
+    // One table of the C++20 keywords, built once and only read (find() adds nothing).
     static const clang::IdentifierTable keywords(cxxLangOptions());
     const auto it = keywords.find(llvm::StringRef(name.data(), name.size()));
     return it != keywords.end() && it->getValue()->isKeyword(lo_);
@@ -332,54 +335,37 @@ LexResult lexPass(std::string_view text) {
 
 LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
   LexEdits le;
-  // A body's braces may be the digraphs <% and %> (found by the lexer-pass fuzzer): the edits
-  // then cover the whole token and write the brace as cesc's text.
+  // A body's braces may be the digraphs <% and %>: the edits then cover the whole token and
+  // write the brace as cesc's text.
   auto isDigraph = [&](std::size_t at) { return src.text().compare(at, 2, "<%") == 0 ||
                                                 src.text().compare(at, 2, "%>") == 0; };
   auto synth = [](std::string s, std::size_t anchor) { return Piece{std::move(s), false, anchor}; };
   auto copy = [](const std::string& s, std::size_t at) { return Piece{s, true, at}; };
   for (const ProblockInfo& b : lex.problocks) {
-    Edit e;
-    e.begin = b.keywordOffset;
-    e.end = b.openBrace + (isDigraph(b.openBrace) ? 2 : 1);
-    LexEdits::HeaderPieces hp;
     auto isOutput = [&](const std::string& n) {
       for (const HeaderName& o : b.outputs)
         if (o.name == n) return true;
       return false;
     };
-    std::vector<const HeaderName*> ins;
+    // A name listed as both input and output is an output only.
+    std::vector<CallName> ins, outs;
     for (const HeaderName& h : b.inputs)
-      if (!isOutput(h.name)) ins.push_back(&h);
-    e.pieces.push_back(synth("::ces::" + b.keyword + "(::ces::inputs(", b.keywordOffset));
-    for (std::size_t k = 0; k < ins.size(); ++k) {
-      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
-      hp.inputNames.push_back(e.pieces.size());
-      hp.inputNameText.push_back(ins[k]->name);
-      e.pieces.push_back(copy(ins[k]->name, ins[k]->offset));
-    }
-    e.pieces.push_back(synth("), ::ces::outputs(", b.keywordOffset));
-    for (std::size_t k = 0; k < b.outputs.size(); ++k) {
-      if (k) e.pieces.push_back(synth(", ", b.keywordOffset));
-      hp.outputNames.push_back(e.pieces.size());
-      hp.outputNameText.push_back(b.outputs[k].name);
-      e.pieces.push_back(copy(b.outputs[k].name, b.outputs[k].offset));
-    }
-    e.pieces.push_back(synth("), ", b.keywordOffset));
-    hp.lambda = e.pieces.size();
-    e.pieces.push_back(synth("[&](", b.keywordOffset));
-    std::vector<const HeaderName*> params = ins;
-    for (const HeaderName& o : b.outputs) params.push_back(&o);
-    for (std::size_t k = 0; k < params.size(); ++k) {
-      e.pieces.push_back(synth(k ? ", ::ces::base_t<decltype(" : "::ces::base_t<decltype(",
-                               b.keywordOffset));
-      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
-      e.pieces.push_back(synth(")>& ", b.keywordOffset));
-      e.pieces.push_back(copy(params[k]->name, params[k]->offset));
-    }
-    e.pieces.push_back(synth(") ", b.keywordOffset));
+      if (!isOutput(h.name)) ins.push_back(CallName{h.name, h.offset, true});
+    for (const HeaderName& o : b.outputs) outs.push_back(CallName{o.name, o.offset, true});
+    ProblockCall call = problockCall(b.keyword, ins, outs, b.keywordOffset);
+    Edit e;
+    e.begin = b.keywordOffset;
+    e.end = b.openBrace + (isDigraph(b.openBrace) ? 2 : 1);
+    e.pieces = std::move(call.pieces);
+    LexEdits::HeaderPieces hp;
+    hp.inputNames = std::move(call.inputNames);
+    hp.outputNames = std::move(call.outputNames);
+    for (const CallName& n : ins) hp.inputNameText.push_back(n.text);
+    for (const CallName& n : outs) hp.outputNameText.push_back(n.text);
+    hp.lambda = call.lambda;
     hp.brace = e.pieces.size();
-    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace) : copy("{", b.openBrace));
+    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace)
+                                              : copy("{", b.openBrace));
     le.headerEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(e));
     le.pieces.push_back(std::move(hp));
@@ -387,7 +373,8 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     Edit end;
     end.begin = b.closeBrace;
     end.end = b.closeBrace + (isDigraph(b.closeBrace) ? 2 : 1);
-    end.pieces.push_back(isDigraph(b.closeBrace) ? synth("}", b.closeBrace) : copy("}", b.closeBrace));
+    end.pieces.push_back(isDigraph(b.closeBrace) ? synth("}", b.closeBrace)
+                                                 : copy("}", b.closeBrace));
     end.pieces.push_back(synth(");", b.closeBrace));
     le.endEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(end));
@@ -396,14 +383,14 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     Edit e;
     e.begin = lex.main.nameOffset;
     e.end = lex.main.nameOffset + 4;
-    e.pieces.push_back(
-        synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain, lex.main.nameOffset));
+    e.pieces.push_back(synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain,
+                             lex.main.nameOffset));
     le.edits.push_back(std::move(e));
     if (lex.main.hasBody) {
       // Flowing off the end of main returns 0; of any other function it does not.
       Edit r;
       r.begin = r.end = lex.main.lastTokenEnd;
-      r.order = 100;  // after a lifted if that ends at the same place
+      r.order = EditOrder::MainReturn;
       r.pieces.push_back(synth(" return 0;", lex.main.closeBrace));
       le.edits.push_back(std::move(r));
     }
