@@ -11,6 +11,7 @@ add_library(ces_runtime
   src/parallel.cpp
   src/prob.cpp
   src/program.cpp
+  src/ros_loader.cpp
 )
 add_library(ces::runtime ALIAS ces_runtime)
 set_target_properties(ces_runtime PROPERTIES OUTPUT_NAME ces EXPORT_NAME runtime
@@ -22,9 +23,13 @@ target_include_directories(ces_runtime PUBLIC
 # Eigen is header-only and private: it must not appear in the installed link interface.
 find_package(CLI11 2 REQUIRED CONFIG)
 find_package(Threads REQUIRED) # the sample loops' worker pool (parallel.hpp)
-target_link_libraries(ces_runtime PUBLIC fmt::fmt Threads::Threads
+target_link_libraries(ces_runtime PUBLIC fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
                       PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:CLI11::CLI11>)
 target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
+
+# --robot ros loads libces_ros.so at run time (ros/); the installed copy is one place it looks.
+set_property(SOURCE src/ros_loader.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             "CES_ROS_PLUGIN_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/libces_ros.so\"")
 
 install(TARGETS ces_runtime EXPORT CESTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

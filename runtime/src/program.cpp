@@ -3,6 +3,7 @@
 #include <ces/error.hpp>
 #include <ces/fa.hpp>
 #include <ces/program.hpp>
+#include <ces/robot.hpp>
 #include <ces/sim.hpp>
 
 #include <CLI/CLI.hpp>
@@ -69,6 +70,16 @@ int parse_flags(int argc, char** argv) {
                  "approximators' parameters: loaded at start, saved at the end of a --train run");
   app.add_option("--trace", trace_path, "write every simulator cycle to FILE (JSON lines)");
   app.add_option("--report", report_path, "write the run's report to FILE (JSON)");
+  std::string robot_name = "sim";
+  std::vector<std::string> ros_args;
+  app.add_option("--robot", robot_name,
+                 "the robot: sim (the built-in simulator) or ros (a robot over ROS topics, "
+                 "docs/ros.md)")
+      ->check(CLI::IsMember({"sim", "ros"}));
+  app.add_option("--ros-arg", ros_args,
+                 "with --robot ros: a ROS remapping or private parameter, e.g. sonar:=/b21/sonar "
+                 "or _timeout:=5 (repeatable)")
+      ->allow_extra_args(false);
   std::vector<std::string> reversed(ours.rbegin(), ours.rend());
   try {
     app.parse(reversed);
@@ -86,14 +97,31 @@ int parse_flags(int argc, char** argv) {
   so.time_limit = time_limit;
   so.trace_path = trace_path;
   so.report_path = report_path;
+  robot_choice& rc = default_robot_choice();
+  rc.kind = robot_name == "ros" ? robot_kind::ros : robot_kind::sim;
+  rc.ros_args = ros_args;
+  if (rc.kind != robot_kind::ros && !ros_args.empty()) {
+    std::fprintf(stderr, "%s: error: --ros-arg needs --robot ros (see %s --help)\n", name.c_str(),
+                 name.c_str());
+    return 2;
+  }
+  rc.node_name = name;
   return 0;
 }
 
 // The program's life: weights in, the program (a robot program ends cleanly when its simulated
 // time is used up, then writes its report and trace), weights out.
+// A robot fault (the robot, not the program, failed) keeps what was learnt until then: the
+// weights are saved as at a clean end before the fault ends the program.
 int run_lifecycle(const std::function<int()>& body) {
   if (!weights_path().empty()) use_weights_file(weights_path());
-  const int status = run_robot_program(body);
+  int status = 0;
+  try {
+    status = run_robot_program(body);
+  } catch (const robot_fault&) {
+    finish_weights();
+    throw;
+  }
   finish_weights();
   return status;
 }

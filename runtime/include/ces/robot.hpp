@@ -24,8 +24,9 @@
 // counter-clockwise from the world's x axis, so Table 1's sonar int(theta / pi * 12) looks
 // along +x.
 //
-// The names talk to ces::current_robot(): the 24-sonar corridor simulator (ces/sim.hpp) unless
-// a program installs another robot with ces::set_robot() (a real driver implements ces::robot).
+// The names talk to ces::current_robot(): the 24-sonar corridor simulator (ces/sim.hpp), or
+// the ROS backend (ces/ros.hpp, `--robot ros`), unless a program installs another robot with
+// ces::set_robot() (a real driver implements ces::robot).
 // When a simulated-time limit is used up, every robot call throws ces::time_up, which the
 // program wrapper catches to end the run cleanly (it is not a ces::error, so a program's
 // `catch (const ces::error&)` does not swallow it).
@@ -58,6 +59,15 @@ inline constexpr std::size_t image_pixels = image_width * image_height;
 class time_up : public std::exception {
 public:
   const char* what() const noexcept override { return "the simulated time is used up"; }
+};
+
+// Thrown by a robot backend when the robot fails the program: no connection, a sensor that
+// stops publishing, a reading that cannot be used (docs/ros.md, "Faults"). The robot has been
+// stopped. The program wrapper still writes the report and the trace, and in training mode
+// saves the weights learnt so far, then ends the program with the message.
+class robot_fault : public error {
+public:
+  using error::error;
 };
 
 // The ground truths a teacher can give (GETTARGET), in the robot interface's units.
@@ -130,6 +140,16 @@ robot& current_robot();
 void set_robot(std::unique_ptr<robot> r);
 // True when a robot exists (current_robot() was called or set_robot installed one).
 bool has_robot();
+
+// Which robot current_robot() creates when none is installed: the simulator, or the ROS backend
+// (ces/ros.hpp, loaded at run time). The program flags --robot and --ros-arg fill it.
+enum class robot_kind { sim, ros };
+struct robot_choice {
+  robot_kind kind = robot_kind::sim;
+  std::string node_name;             // the ROS node's name; empty: "ces_program"
+  std::vector<std::string> ros_args; // ROS remappings and private parameters ("_timeout:=5")
+};
+robot_choice& default_robot_choice();
 
 // ---- GETTARGET's binding table: variable name -> ground-truth channel ----
 //

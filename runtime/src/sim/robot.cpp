@@ -1,7 +1,9 @@
 // The current robot, GETTARGET's binding table, estimates, and the run's lifecycle.
 #include <ces/config.hpp>
 #include <ces/error.hpp>
+#include <ces/learn.hpp>
 #include <ces/robot.hpp>
+#include <ces/ros.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>
@@ -100,8 +102,24 @@ sim_options& default_sim_options() {
   return o;
 }
 
+robot_choice& default_robot_choice() {
+  static robot_choice c;
+  return c;
+}
+
 robot& current_robot() {
   std::unique_ptr<robot>& r = robot_slot();
+  if (!r && default_robot_choice().kind == robot_kind::ros) {
+    const sim_options& so = default_sim_options();
+    ros_robot_options o;
+    if (!default_robot_choice().node_name.empty()) o.node_name = default_robot_choice().node_name;
+    o.ros_args = default_robot_choice().ros_args;
+    o.time_limit = so.time_limit;
+    o.report_path = so.report_path;
+    o.trace_path = so.trace_path;
+    o.training = training();
+    r = load_ros_robot(std::move(o));
+  }
   if (!r) {
     sim_options o = default_sim_options();
     if (o.world_path.empty())
