@@ -14,6 +14,7 @@ option(CES_BUILD_COMPILER "Build cesc (needs Clang 14 libtooling)" ON)
 option(CES_BUILD_TESTS "Build the test suite" ON)
 option(CES_BUILD_EXAMPLES "Build the examples" ON)
 option(CES_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(CES_BUILD_ROS "Build the ROS backend and ces_sim_node when the ROS 1 packages are there (docs/ros.md)" ON)
 option(CES_BUILD_FUZZERS "Build cesc's libFuzzer targets (Clang only; docs/reliability.md)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -27,6 +28,9 @@ if(CES_BUILD_FUZZERS)
   enable_testing()  # before compiler/, whose fuzz/ registers the bounded fuzz runs
 endif()
 add_subdirectory(runtime)
+if(CES_BUILD_ROS)
+  add_subdirectory(ros)
+endif()
 if(CES_BUILD_COMPILER AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/compiler/CMakeLists.txt")
   add_subdirectory(compiler)
 endif()
@@ -41,7 +45,8 @@ if(CES_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# ---- CMake package: find_package(CES) gives ces::runtime (and ces::cesc + add_ces_executable) ----
+# ---- CMake package: find_package(CES) gives ces::runtime (and ces::cesc + add_ces_executable);
+# find_package(CES COMPONENTS ros) also ces::ros when the ROS backend was built ----
 include(CMakePackageConfigHelpers)
 install(EXPORT CESTargets NAMESPACE ces:: DESTINATION "${CES_INSTALL_CMAKEDIR}")
 configure_package_config_file(cmake/CESConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/CESConfig.cmake"

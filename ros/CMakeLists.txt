@@ -1,0 +1,52 @@
+# The ROS backend (docs/ros.md): libces_ros.so (CMake target ces::ros, the package's optional
+# component `ros`) and ces_sim_node, built when Debian's ROS 1 packages are installed
+# (scripts/install-deps.sh). Nothing else in CES links ROS: the runtime opens libces_ros.so
+# with dlopen when a program is run with --robot ros.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(CES_ROSCPP QUIET IMPORTED_TARGET roscpp)
+endif()
+set(_ces_ros_missing)
+if(NOT CES_ROSCPP_FOUND)
+  list(APPEND _ces_ros_missing "roscpp (libroscpp-dev)")
+endif()
+foreach(_h sensor_msgs/LaserScan.h sensor_msgs/Image.h sensor_msgs/Joy.h nav_msgs/Odometry.h
+           geometry_msgs/Twist.h std_msgs/Empty.h std_msgs/String.h rosgraph_msgs/Clock.h)
+  string(MAKE_C_IDENTIFIER "CES_ROS_HEADER_${_h}" _var)
+  find_path(${_var} ${_h})
+  if(NOT ${_var})
+    list(APPEND _ces_ros_missing "${_h}")
+  endif()
+endforeach()
+if(_ces_ros_missing)
+  list(JOIN _ces_ros_missing ", " _m)
+  message(STATUS "CES: the ROS backend is not built (missing: ${_m}; scripts/install-deps.sh installs them)")
+  return()
+endif()
+message(STATUS "CES: the ROS backend is built (libces_ros.so, ces_sim_node)")
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# The backend uses only the runtime's headers (the robot interface): linking the static runtime
+# into it would give a program two copies of the runtime's state. --no-undefined keeps it so.
+add_library(ces_ros SHARED src/ros_robot.cpp)
+add_library(ces::ros ALIAS ces_ros)
+set_target_properties(ces_ros PROPERTIES OUTPUT_NAME ces_ros EXPORT_NAME ros)
+target_compile_features(ces_ros PUBLIC cxx_std_20)
+target_include_directories(ces_ros PRIVATE $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(ces_ros PRIVATE PkgConfig::CES_ROSCPP fmt::fmt nlohmann_json::nlohmann_json
+                      INTERFACE ces::runtime)
+target_link_options(ces_ros PRIVATE -Wl,--no-undefined)
+target_compile_options(ces_ros PRIVATE -Wall -Wextra)
+
+# Where the runtime's loader finds this library in the build tree (ces/ros.hpp).
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/runtime/src/ros_loader.cpp TARGET_DIRECTORY ces_runtime
+             APPEND PROPERTY COMPILE_DEFINITIONS "CES_ROS_PLUGIN_BUILT=\"$<TARGET_FILE:ces_ros>\"")
+
+add_executable(ces_sim_node src/sim_node.cpp)
+target_link_libraries(ces_sim_node PRIVATE ces::runtime PkgConfig::CES_ROSCPP)
+target_compile_options(ces_sim_node PRIVATE -Wall -Wextra)
+
+install(TARGETS ces_ros EXPORT CESRosTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT CESRosTargets NAMESPACE ces:: DESTINATION "${CES_INSTALL_CMAKEDIR}")
+install(TARGETS ces_sim_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS ces-bag-train DESTINATION ${CMAKE_INSTALL_BINDIR})

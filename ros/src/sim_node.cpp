@@ -1,0 +1,308 @@
+// ces_sim_node: the 24-sonar corridor simulator (ces::simulator, docs/simulator.md) as a ROS
+// node, in the spirit of Stage's stageros (docs/ros.md lists its topics and parameters).
+//
+// The node drives the simulator exactly as a program in the same process would: once per cycle
+// it reads the scan, the odometry and the camera (get_sonar, get_odometry, get_image) and
+// publishes them with the ground truth, the gesture label, the simulator's report and /clock,
+// all stamped with the scan's time. Lock-stepped (~lockstep, the default), it then waits for
+// one `cmd_vel` message, applies it and runs the simulator to the next scan; the ROS backend
+// sends exactly one command whenever the program waits for a reading it does not have, so the
+// simulator sees the same calls in the same order as in one process. Free-running, it steps at
+// ~rate times real time with the newest command (recording a guided run with rosbag record).
+#include "convert.hpp"
+
+#include <ces/error.hpp>
+#include <ces/robot.hpp>
+#include <ces/sim.hpp>
+
+#include "messages.hpp"
+
+#include <ros/callback_queue.h>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <string>
+#include <thread>
+
+namespace {
+
+using namespace ces;
+
+extern "C" void on_terminate(int) { ros::requestShutdown(); }
+
+struct node_params {
+  std::string world_path, guide = "off", report, trace;
+  int seed = 1, min_subscribers = 0;
+  bool lockstep = true, people = true, dispatcher = true;
+  double rate = 1.0, time_limit = 0, start_time = 1.0;
+  double guide_weave = sim_options{}.guide_weave, guide_turn_every = sim_options{}.guide_turn_every;
+};
+
+node_params read_params(ros::NodeHandle& p) {
+  node_params n;
+  p.param<std::string>("world", n.world_path, "");
+  if (n.world_path.empty())
+    if (const char* w = std::getenv("CES_WORLD"); w && *w) n.world_path = w;
+  p.param("seed", n.seed, 1);
+  p.param("lockstep", n.lockstep, true);
+  p.param("rate", n.rate, 1.0);
+  p.param<std::string>("guide", n.guide, "off");
+  p.param("guide_weave", n.guide_weave, n.guide_weave);
+  p.param("guide_turn_every", n.guide_turn_every, n.guide_turn_every);
+  p.param("time", n.time_limit, 0.0);
+  p.param<std::string>("report", n.report, "");
+  p.param<std::string>("trace", n.trace, "");
+  p.param("people", n.people, true);
+  p.param("dispatcher", n.dispatcher, true);
+  p.param("start_time", n.start_time, 1.0);
+  p.param("min_subscribers", n.min_subscribers, 0);
+  if (n.seed < 0) throw error(fmt::format("~seed = {}: a seed is >= 0", n.seed));
+  if (!(n.rate >= 0)) throw error(fmt::format("~rate = {}: a real-time factor >= 0 (0: as fast as possible)", n.rate));
+  if (!(n.time_limit >= 0)) throw error(fmt::format("~time = {}: seconds >= 0 (0: no limit)", n.time_limit));
+  if (!(n.start_time > 0)) throw error(fmt::format("~start_time = {}: ROS time 0 means 'no clock yet'; use > 0", n.start_time));
+  if (n.guide != "off" && n.guide != "on" && n.guide != "hold")
+    throw error(fmt::format("~guide = '{}': off, on or hold", n.guide));
+  return n;
+}
+
+class sim_node {
+public:
+  explicit sim_node(const node_params& p) : p_(p), sim_(make_world(p), make_options(p)) {
+    ros::NodeHandle nh;
+    // A program started after this node uses the simulator's clock.
+    ros::param::set("/use_sim_time", true);
+    const robot_constants c = sim_.constants();
+    nh.setParam("robot_constants/home_x", c.xhome / 100);
+    nh.setParam("robot_constants/home_y", c.yhome / 100);
+    nh.setParam("robot_constants/a_x", c.xa / 100);
+    nh.setParam("robot_constants/a_y", c.ya / 100);
+    nh.setParam("robot_constants/b_x", c.xb / 100);
+    nh.setParam("robot_constants/b_y", c.yb / 100);
+    nh.setParam("robot_constants/max_trans_vel", c.max_trans_vel / 100);
+    nh.setParam("robot_constants/max_rot_vel", c.max_rot_vel);
+    clock_pub_ = nh.advertise<rosmsg::Clock>("/clock", 10);
+    sonar_pub_ = nh.advertise<rosmsg::LaserScan>("sonar", 10, true);
+    odom_pub_ = nh.advertise<rosmsg::Odometry>("odom", 10, true);
+    image_pub_ = nh.advertise<rosmsg::Image>("image", 10, true);
+    truth_pub_ = nh.advertise<rosmsg::Odometry>("base_pose_ground_truth", 10, true);
+    label_pub_ = nh.advertise<rosmsg::Joy>("gesture_label", 10, true);
+    button_pub_ = nh.advertise<rosmsg::Empty>("button", 20);
+    report_pub_ = nh.advertise<rosmsg::String>("sim_report", 4, true);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    cmd_sub_ = nh.subscribe("cmd_vel", 1000, &sim_node::on_cmd, this, hints);
+    horn_sub_ = nh.subscribe("horn", 100, &sim_node::on_horn, this, hints);
+  }
+
+  int run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    try {
+      publish_cycle();
+      if (!p_.lockstep) wait_for_subscribers();
+      while (ros::ok()) {
+        rosmsg::Twist cmd = last_cmd_;
+        if (p_.lockstep) {
+          while (ros::ok() && commands_.empty()) ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+          if (!ros::ok()) break;
+          cmd = commands_.front();
+          commands_.pop_front();
+        } else {
+          if (p_.rate > 0) {
+            const double due = sim_.time() / p_.rate;
+            const auto at = wall_start + std::chrono::duration<double>(due);
+            while (ros::ok() && std::chrono::steady_clock::now() < at)
+              ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.005));
+          }
+          ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));
+          if (!commands_.empty()) cmd = commands_.back();
+          commands_.clear();
+        }
+        last_cmd_ = cmd;
+        step(cmd);
+        publish_cycle();
+      }
+    } catch (const time_up&) {
+      // ~time is used up: the run ends as a program's does.
+    }
+    sim_.finish();
+    return 0;
+  }
+
+private:
+  static world make_world(const node_params& p) {
+    return p.world_path.empty() ? default_world() : load_world(p.world_path);
+  }
+  static sim_options make_options(const node_params& p) {
+    sim_options o;
+    o.seed = static_cast<std::uint64_t>(p.seed);
+    o.time_limit = p.time_limit;
+    o.report_path = p.report;
+    o.trace_path = p.trace;
+    o.world_path = p.world_path;
+    o.people = p.people;
+    o.dispatcher = p.dispatcher;
+    o.progress = sim_options::progress_mode::never;
+    o.guide = p.guide == "on"     ? sim_options::guide_mode::on
+              : p.guide == "hold" ? sim_options::guide_mode::hold
+                                  : sim_options::guide_mode::off;
+    o.guide_weave = p.guide_weave;
+    o.guide_turn_every = p.guide_turn_every;
+    return o;
+  }
+
+  void on_cmd(const rosmsg::ptr<rosmsg::Twist>& m) { commands_.push_back(*m); }
+  void on_horn(const rosmsg::ptr<rosmsg::Empty>&) { ++horns_pending_; }
+
+  void wait_for_subscribers() {
+    while (ros::ok() && static_cast<int>(sonar_pub_.getNumSubscribers()) < p_.min_subscribers)
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+  }
+
+  ros::Time stamp_of(double t) const { return ros::Time(p_.start_time + t); }
+
+  void publish_clock(double t) {
+    rosmsg::Clock c;
+    c.clock = stamp_of(t);
+    clock_pub_.publish(c);
+  }
+
+  // The command of one cycle, then simulated time to the next scan. After a honk, time goes
+  // tick by tick (GETBUTTON's poll) until the button is pressed, each press published.
+  void step(const rosmsg::Twist& cmd) {
+    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));
+    for (; horns_pending_ > 0; --horns_pending_) {
+      sim_.horn();
+      awaiting_press_ = true;
+    }
+    if (!std::isfinite(cmd.linear.x) || !std::isfinite(cmd.angular.z)) {
+      std::fprintf(stderr, "ces_sim_node: a cmd_vel that is not finite (%g, %g) is read as a stop\n",
+                   cmd.linear.x, cmd.angular.z);
+      sim_.set_velocity(0, 0);
+    } else {
+      sim_.set_velocity(cmd.linear.x * 100, cmd.angular.z);
+    }
+    const double period = sim_.get_world().timing.scan_period;
+    const double tick = sim_.get_world().timing.tick;
+    const double next = static_cast<double>(cycle_ + 1) * period;
+    while (awaiting_press_ && sim_.time() + tick / 2 < next) {
+      const bool pressed = sim_.get_button();
+      publish_clock(sim_.time());
+      if (pressed) {
+        button_pub_.publish(rosmsg::Empty());
+        awaiting_press_ = false;
+      }
+    }
+  }
+
+  void publish_cycle() {
+    std::array<double, sonar_count> scan{};
+    sim_.get_sonar(scan);
+    const odometry_reading o = sim_.get_odometry();
+    std::array<double, image_pixels> px{};
+    sim_.get_image(px);
+    const double t = sim_.time();
+    cycle_ = std::llround(t / sim_.get_world().timing.scan_period);
+    const ros::Time stamp = stamp_of(t);
+    publish_clock(t);
+
+    odom_pose_ = rosconv::integrate_odometry(odom_pose_, o.rotation, o.transl / 100);
+    rosmsg::Odometry od;
+    od.header.stamp = stamp;
+    od.header.frame_id = "odom";
+    od.child_frame_id = "base_link";
+    od.pose.pose.position.x = odom_pose_.x;
+    od.pose.pose.position.y = odom_pose_.y;
+    const rosconv::quaternion q = rosconv::quaternion_of_yaw(odom_pose_.theta);
+    od.pose.pose.orientation.x = q.x, od.pose.pose.orientation.y = q.y;
+    od.pose.pose.orientation.z = q.z, od.pose.pose.orientation.w = q.w;
+    const double period = sim_.get_world().timing.scan_period;
+    od.twist.twist.linear.x = o.transl / 100 / period;
+    od.twist.twist.angular.z = o.rotation / period;
+    odom_pub_.publish(od);
+
+    rosmsg::Image im;
+    im.header.stamp = stamp;
+    im.header.frame_id = "camera";
+    im.width = image_width;
+    im.height = image_height;
+    im.encoding = "64FC1";
+    im.is_bigendian = 0;
+    im.step = image_width * sizeof(double);
+    im.data.resize(image_pixels * sizeof(double));
+    std::memcpy(im.data.data(), px.data(), im.data.size());
+    image_pub_.publish(im);
+
+    const pose2 truth = sim_.true_pose();
+    rosmsg::Odometry gt;
+    gt.header.stamp = stamp;
+    gt.header.frame_id = "world";
+    gt.child_frame_id = "base_link";
+    gt.pose.pose.position.x = truth.x;
+    gt.pose.pose.position.y = truth.y;
+    const rosconv::quaternion tq = rosconv::quaternion_of_yaw(truth.theta);
+    gt.pose.pose.orientation.x = tq.x, gt.pose.pose.orientation.y = tq.y;
+    gt.pose.pose.orientation.z = tq.z, gt.pose.pose.orientation.w = tq.w;
+    const vec2 v = sim_.true_velocity();
+    gt.twist.twist.linear.x = v.x;
+    gt.twist.twist.angular.z = v.y;
+    truth_pub_.publish(gt);
+
+    rosmsg::Joy label;
+    label.header.stamp = stamp;
+    label.buttons = {sim_.target(target_channel::gesture_left) > 0.5 ? 1 : 0,
+                     sim_.target(target_channel::gesture_right) > 0.5 ? 1 : 0};
+    label_pub_.publish(label);
+
+    rosmsg::String rep;
+    const std::string text = fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}",
+                                         stamp.sec, stamp.nsec, sim_.report_json());
+    rep.data.assign(text.begin(), text.end());
+    report_pub_.publish(rep);
+
+    rosmsg::LaserScan ls;
+    ls.header.stamp = stamp;
+    ls.header.frame_id = "base_link";
+    ls.angle_min = 0;
+    ls.angle_increment = static_cast<float>(rosconv::sonar_spacing);
+    ls.angle_max = static_cast<float>(rosconv::sonar_spacing * (sonar_count - 1));
+    ls.time_increment = 0;
+    ls.scan_time = static_cast<float>(period);
+    ls.range_min = static_cast<float>(sim_.get_world().sonar.min_range);
+    ls.range_max = static_cast<float>(sim_.get_world().sonar.max_range);
+    const auto r = rosconv::sonar_to_scan_ranges(scan);
+    ls.ranges.assign(r.begin(), r.end());
+    sonar_pub_.publish(ls);
+  }
+
+  node_params p_;
+  simulator sim_;
+  ros::Publisher clock_pub_, sonar_pub_, odom_pub_, image_pub_, truth_pub_, label_pub_, button_pub_, report_pub_;
+  ros::Subscriber cmd_sub_, horn_sub_;
+  std::deque<rosmsg::Twist> commands_;
+  rosmsg::Twist last_cmd_;
+  int horns_pending_ = 0;
+  bool awaiting_press_ = false;
+  long long cycle_ = 0;
+  rosconv::planar_pose odom_pose_;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "ces_sim_node");
+  std::signal(SIGTERM, on_terminate);
+  try {
+    ros::NodeHandle pnh("~");
+    const node_params p = read_params(pnh);
+    sim_node node(p);
+    return node.run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ces_sim_node: error: %s\n", e.what());
+    return 1;
+  }
+}
