@@ -4,7 +4,7 @@
 # with dlopen when a program is run with --robot ros.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
-  pkg_check_modules(CES_ROSCPP QUIET IMPORTED_TARGET roscpp)
+  pkg_check_modules(CES_ROSCPP QUIET IMPORTED_TARGET GLOBAL roscpp)
 endif()
 set(_ces_ros_missing)
 if(NOT CES_ROSCPP_FOUND)

@@ -62,6 +62,9 @@ if(TARGET cesc)
   add_subdirectory(programs)
 endif()
 
+# The ROS backend (docs/ros.md): conversions everywhere, the ROS runs when ROS is installed.
+add_subdirectory(ros)
+
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")
   add_subdirectory(translate)

@@ -121,7 +121,6 @@ public:
     if (on_timeout != "error" && on_timeout != "end")
       throw error(fmt::format("ROS parameter ~on_timeout = '{}': 'error' or 'end'", on_timeout));
     end_on_timeout_ = on_timeout == "end";
-    read_constants();
 
     const auto hints = ros::TransportHints().tcpNoDelay();
     cmd_pub_ = nh_->advertise<rosmsg::Twist>("cmd_vel", 10);
@@ -182,6 +181,7 @@ public:
     if (!std::isfinite(trans_cm_s) || !std::isfinite(rot_rad_s))
       throw error(fmt::format("SETVEL({}, {}): velocities must be finite", trans_cm_s, rot_rad_s));
     double v = trans_cm_s / 100, w = rot_rad_s;
+    if (!constants_read_) read_constants();
     if (constants_ok_) {
       v = std::clamp(v, -constants_.max_trans_vel / 100, constants_.max_trans_vel / 100);
       w = std::clamp(w, -constants_.max_rot_vel, constants_.max_rot_vel);
@@ -238,7 +238,9 @@ public:
     }
   }
 
+  // Read when first asked for (the robot's driver sets them when it starts, maybe after us).
   robot_constants constants() const override {
+    if (!constants_read_) const_cast<ros_robot*>(this)->read_constants();
     if (!constants_ok_)
       throw error(fmt::format("--robot ros: the robot's constants are ROS parameters in metres "
                               "(m/s, rad/s) and {} {} not set (ces_sim_node sets them; for a "
@@ -300,6 +302,9 @@ private:
       const auto p = a.find(":=");
       if (p == std::string::npos)
         throw error(fmt::format("--ros-arg '{}': expected FROM:=TO or _parameter:=value", a));
+      // Private parameters ("_name:=value") are read by the backend itself: roscpp would set
+      // them on the master inside ros::init and wait there forever when there is none.
+      if (a.size() > 1 && a[0] == '_' && a[1] != '_') continue;
       remap[a.substr(0, p)] = a.substr(p + 2);
     }
     ros::init(remap, rosconv::ros_node_name(o.node_name), ros::init_options::NoSigintHandler);
@@ -319,6 +324,9 @@ private:
   }
 
   void read_constants() {
+    constants_read_ = true;
+    missing_constants_.clear();
+    missing_count_ = 0;
     struct item {
       const char* name;
       double* field;
@@ -728,7 +736,7 @@ private:
   bool no_cmd_subscriber_ = false;
   bool end_on_timeout_ = false;
   robot_constants constants_;
-  bool constants_ok_ = false;
+  bool constants_ok_ = false, constants_read_ = false;
   std::string missing_constants_;
   int missing_count_ = 0;
 

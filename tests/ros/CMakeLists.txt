@@ -1,0 +1,65 @@
+# The ROS backend's tests (docs/ros.md, "Tests"). The conversions are tested everywhere; the
+# tests that run ROS are registered only when the backend was built and rosmaster is installed.
+# Each starts its own rosmaster on a free port of 127.0.0.1 and ends every process it started.
+add_executable(ces_ros_convert_tests test_convert.cpp)
+target_include_directories(ces_ros_convert_tests PRIVATE ${PROJECT_SOURCE_DIR}/ros/src)
+target_link_libraries(ces_ros_convert_tests PRIVATE ces::runtime Catch2::Catch2)
+catch_discover_tests(ces_ros_convert_tests TEST_PREFIX "ros: " EXTRA_ARGS -w NoTests)
+
+# Without the ROS backend (or with CES_ROS_PLUGIN pointing elsewhere) --robot ros is a clear error.
+if(TARGET ces_spin)
+  add_test(NAME "ros: --robot ros without libces_ros.so is refused with a message"
+           COMMAND ${CMAKE_COMMAND} -E env CES_ROS_PLUGIN=${CMAKE_CURRENT_BINARY_DIR}/no/libces_ros.so
+                   $<TARGET_FILE:ces_spin> --robot ros --time 1)
+  set_tests_properties("ros: --robot ros without libces_ros.so is refused with a message" PROPERTIES
+    PASS_REGULAR_EXPRESSION "error: --robot ros: the ROS backend libces_ros.so could not be loaded.*no/libces_ros.so"
+    TIMEOUT 20)
+  add_test(NAME "ros: --help lists --robot and --ros-arg" COMMAND $<TARGET_FILE:ces_spin> --help)
+  set_tests_properties("ros: --help lists --robot and --ros-arg" PROPERTIES
+    PASS_REGULAR_EXPRESSION "--robot.*sim.*ros.*--ros-arg")
+  add_test(NAME "ros: --robot takes sim or ros only" COMMAND $<TARGET_FILE:ces_spin> --robot stage)
+  set_tests_properties("ros: --robot takes sim or ros only" PROPERTIES WILL_FAIL TRUE)
+endif()
+
+find_program(CES_ROSMASTER rosmaster)
+if(NOT TARGET ces_ros OR NOT TARGET ces_sim_node OR NOT TARGET ces_spin OR NOT CES_ROSMASTER)
+  return()
+endif()
+
+add_executable(ces_ros_fault_robot fault_robot.cpp)
+target_include_directories(ces_ros_fault_robot PRIVATE ${PROJECT_SOURCE_DIR}/ros/src
+                           $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(ces_ros_fault_robot PRIVATE PkgConfig::CES_ROSCPP fmt::fmt)
+add_ces_executable(ces_ros_learner ros_learner.ces)
+# The program needs libces_ros.so at run time only: it is built before the tests run.
+add_dependencies(ces_spin ces_ros)
+add_dependencies(ces_ros_learner ces_ros)
+
+add_test(NAME "ros: spin and drive_straight through ces_sim_node give their in-process reports"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lockstep.sh $<TARGET_FILE:ces_sim_node>
+                 $<TARGET_FILE:ces_spin> $<TARGET_FILE:ces_drive_straight>
+                 ${CMAKE_CURRENT_BINARY_DIR}/lockstep 300)
+set_tests_properties("ros: spin and drive_straight through ces_sim_node give their in-process reports"
+                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+add_test(NAME "ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_FILE:ces_ros_fault_robot>
+                 $<TARGET_FILE:ces_ros_learner> ${CMAKE_CURRENT_BINARY_DIR}/faults)
+set_tests_properties("ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
+                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+add_test(NAME "ros: a guided run recorded with rosbag trains a program from the bag alone"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bag.sh $<TARGET_FILE:ces_sim_node>
+                 $<TARGET_FILE:ces_ros_learner> ${PROJECT_SOURCE_DIR}/ros/ces-bag-train
+                 ${CMAKE_CURRENT_BINARY_DIR}/bag)
+set_tests_properties("ros: a guided run recorded with rosbag trains a program from the bag alone"
+                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+if(TARGET mail AND TARGET mail_sensors)
+  add_dependencies(mail ces_ros)
+  add_test(NAME "ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mail.sh $<TARGET_FILE:ces_sim_node>
+                   $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors> ${CMAKE_CURRENT_BINARY_DIR}/mail)
+  set_tests_properties("ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
+                       PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

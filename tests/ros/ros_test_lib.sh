@@ -1,0 +1,70 @@
+# Shared by the ROS tests (sourced): a ROS master of their own on a free loopback port, the
+# processes they start, and their end. Every process started through ros_bg is ended when the
+# test script exits (SIGINT, then SIGKILL after 3 s); every wait is bounded.
+set -euo pipefail
+ros_pids=()
+ros_cleanup() {
+  local p
+  for p in "${ros_pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  for _ in $(seq 1 30); do
+    local alive=0
+    for p in "${ros_pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [[ $alive == 0 ]] && break
+    sleep 0.1
+  done
+  for p in "${ros_pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  ros_pids=()
+}
+trap ros_cleanup EXIT
+
+# ros_bg LOG COMMAND...: starts COMMAND in the background, its output in LOG; sets ros_last_pid.
+ros_bg() {
+  local log=$1
+  shift
+  "$@" >"$log" 2>&1 &
+  ros_last_pid=$!
+  ros_pids+=("$ros_last_pid")
+}
+
+# ros_stop PID: ends one process started with ros_bg (SIGINT, SIGKILL after 5 s) and waits.
+ros_stop() {
+  kill -INT "$1" 2>/dev/null || true
+  for _ in $(seq 1 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+  kill -KILL "$1" 2>/dev/null || true
+  wait "$1" 2>/dev/null || true
+}
+
+ros_free_port() {
+  python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+
+# ros_start_master DIR: rosmaster --core on a free port of 127.0.0.1, logs under DIR.
+ros_start_master() {
+  local dir=$1 port
+  port=$(ros_free_port)
+  export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_HOSTNAME=127.0.0.1
+  export ROS_HOME=$dir/ros_home ROS_LOG_DIR=$dir/ros_log
+  unset ROS_NAMESPACE
+  mkdir -p "$ROS_HOME" "$ROS_LOG_DIR"
+  ros_bg "$dir/rosmaster.log" rosmaster --core -p "$port"
+  for _ in $(seq 1 100); do
+    (exec 3<>/dev/tcp/127.0.0.1/"$port") 2>/dev/null && return 0
+    sleep 0.1
+  done
+  echo "rosmaster did not start on port $port: $(cat "$dir/rosmaster.log")" >&2
+  return 1
+}
+
+# ros_wait_topic TOPIC [SECONDS]: until TOPIC is advertised (default 15 s).
+ros_wait_topic() {
+  local limit=${2:-15} start=$SECONDS
+  until rostopic list 2>/dev/null | grep -qx "$1"; do
+    (( SECONDS - start < limit )) || { echo "no $1 after $limit s" >&2; return 1; }
+    sleep 0.2
+  done
+}
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
