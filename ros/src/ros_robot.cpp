@@ -74,6 +74,11 @@ std::string channel_key(target_channel c) {
   return "?";
 }
 
+// t - seconds, but not before ROS time 0 (ros::Time cannot hold a negative time).
+ros::Time earlier(const ros::Time& t, double seconds) {
+  return t.toSec() > seconds ? t - ros::Duration(seconds) : ros::Time(0, 0);
+}
+
 struct stamped_pose {
   ros::Time stamp;
   rosconv::planar_pose pose;
@@ -115,6 +120,8 @@ public:
     odom_jump_rad_ = num("odom_jump_rad", 1.0);
     button_tick_ = num("button_tick", 0.05);
     subscriber_wait_ = num("subscriber_wait", 2.0);
+    if (auto a = arg("every_scan")) every_scan_ = *a == "true" || *a == "1";
+    else pnh_->param("every_scan", every_scan_, false);
     std::string on_timeout = "error";
     if (auto a = arg("on_timeout")) on_timeout = *a;
     else pnh_->param<std::string>("on_timeout", on_timeout, "error");
@@ -123,14 +130,16 @@ public:
     end_on_timeout_ = on_timeout == "end";
 
     const auto hints = ros::TransportHints().tcpNoDelay();
+    // Reading every scan (a bag), nothing may be dropped before the program has read it.
+    const std::uint32_t q = every_scan_ ? 100000 : 0;
     cmd_pub_ = nh_->advertise<rosmsg::Twist>("cmd_vel", 10);
     horn_pub_ = nh_->advertise<rosmsg::Empty>("horn", 10);
-    sonar_sub_ = nh_->subscribe("sonar", 10, &ros_robot::on_scan, this, hints);
-    odom_sub_ = nh_->subscribe("odom", 200, &ros_robot::on_odom, this, hints);
-    image_sub_ = nh_->subscribe("image", 2, &ros_robot::on_image, this, hints);
+    sonar_sub_ = nh_->subscribe("sonar", q ? q : 10, &ros_robot::on_scan, this, hints);
+    odom_sub_ = nh_->subscribe("odom", q ? q : 200, &ros_robot::on_odom, this, hints);
+    image_sub_ = nh_->subscribe("image", q ? q : 2, &ros_robot::on_image, this, hints);
     button_sub_ = nh_->subscribe("button", 20, &ros_robot::on_button, this, hints);
-    truth_sub_ = nh_->subscribe("base_pose_ground_truth", 20, &ros_robot::on_truth, this, hints);
-    label_sub_ = nh_->subscribe("gesture_label", 20, &ros_robot::on_label, this, hints);
+    truth_sub_ = nh_->subscribe("base_pose_ground_truth", q ? q : 20, &ros_robot::on_truth, this, hints);
+    label_sub_ = nh_->subscribe("gesture_label", q ? q : 20, &ros_robot::on_label, this, hints);
     report_sub_ = nh_->subscribe("sim_report", 8, &ros_robot::on_report, this, hints);
     if (!opt_.trace_path.empty()) open_trace();
   }
@@ -145,14 +154,36 @@ public:
   // ---- ces::robot ----
   void get_sonar(std::span<double, sonar_count> ranges_cm) override {
     check_time();
-    if (scan_seq_ == scan_read_)
+    if (every_scan_) {
+      if (scan_queue_.empty())
+        wait([&] { return !scan_queue_.empty(); }, "sonar scan", topic(sonar_sub_), true);
+    } else if (scan_seq_ == scan_read_) {
       wait([&] { return scan_seq_ != scan_read_; }, "sonar scan", topic(sonar_sub_), true);
+    }
     deliver_scan();
     std::copy(scan_cm_.begin(), scan_cm_.end(), ranges_cm.begin());
   }
 
+  // Reading every scan: the increments stamped up to the delivered scan's cycle (once the
+  // cycle's reading has arrived); a second call in the same cycle reads nothing more.
+  odometry_reading odometry_of_delivered_scan() {
+    wait([&] { return odom_seq_ > 0 && in_cycle(odom_stamp_); }, "odometry", topic(odom_sub_), false,
+         [&] { return no_reading_or_stale("odometry", odom_seq_, odom_stamp_, topic(odom_sub_)); });
+    const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
+    odometry_reading r;
+    while (!odom_queue_.empty() && odom_queue_.front().stamp <= until) {
+      r.rotation += odom_queue_.front().rotation;
+      r.transl += odom_queue_.front().transl * 100;
+      odom_queue_.pop_front();
+    }
+    line_odom_rot_ += r.rotation;
+    line_odom_trans_ += r.transl;
+    return r;
+  }
+
   odometry_reading get_odometry() override {
     check_time();
+    if (every_scan_) return odometry_of_delivered_scan();
     // The reading of the newest scan's cycle, unread; when this cycle's has been read, the next
     // cycle's (a step is asked for); when it is still on its way, no step.
     wait([&] { return odom_seq_ != odom_read_ && in_cycle(odom_stamp_); }, "odometry",
@@ -166,8 +197,23 @@ public:
     return r;
   }
 
+  // Reading every scan: the newest image stamped in the delivered scan's cycle or before it.
+  void image_of_delivered_scan(std::span<double, image_pixels> pixels) {
+    wait([&] { return image_seq_ > 0 && in_cycle(image_stamp_); }, "camera image", topic(image_sub_),
+         false, [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
+    const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
+    while (image_queue_.size() > 1 && image_queue_[1].stamp <= until) image_queue_.pop_front();
+    image_read_ = image_seq_;
+    image_read_stamp_ = image_queue_.front().stamp;
+    std::copy(image_queue_.front().pixels.begin(), image_queue_.front().pixels.end(), pixels.begin());
+  }
+
   void get_image(std::span<double, image_pixels> pixels) override {
     check_time();
+    if (every_scan_) {
+      image_of_delivered_scan(pixels);
+      return;
+    }
     wait([&] { return image_seq_ != image_read_ && in_cycle(image_stamp_); }, "camera image",
          topic(image_sub_), [&] { return image_seq_ > 0 && image_seq_ == image_read_ && in_cycle(image_stamp_); },
          [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
@@ -415,9 +461,13 @@ private:
     }
   }
 
+  // The scan whose cycle the other readings belong to: the newest received, or reading every
+  // scan, the one delivered last.
+  ros::Time cycle_ref() const { return every_scan_ && scans_read_ > 0 ? now_stamp_ : scan_stamp_; }
+
   bool in_cycle(const ros::Time& stamp) const {
     if (scan_seq_ == 0) return true;
-    return (stamp - scan_stamp_).toSec() >= -sync_tolerance_;
+    return (stamp - cycle_ref()).toSec() >= -sync_tolerance_;
   }
 
   std::string no_reading_or_stale(const char* what, long seq, const ros::Time& stamp,
@@ -433,7 +483,7 @@ private:
   std::string stale_message(const char* what, const ros::Time& stamp) const {
     return fmt::format("the newest {} is stamped {:.3f} s before the newest scan (more than "
                        "~sync_tolerance = {} s: a stale sensor)",
-                       what, (scan_stamp_ - stamp).toSec(), sync_tolerance_);
+                       what, (cycle_ref() - stamp).toSec(), sync_tolerance_);
   }
 
   void send_command(double v, double w) {
@@ -476,6 +526,7 @@ private:
     }
     note_first_reading(m->header.stamp);
     pending_scan_cm_ = cm;
+    if (every_scan_) scan_queue_.push_back({m->header.stamp, cm});
     scan_stamp_ = m->header.stamp;
     ++scan_seq_;
     step_outstanding_ = false;
@@ -501,6 +552,8 @@ private:
                      "ces ros: the odometry on %s jumped %.3f m / %.3f rad in one message; the "
                      "jump is not counted as motion\n",
                      odom_sub_.getTopic().c_str(), d.transl, d.rotation);
+      } else if (every_scan_) {
+        odom_queue_.push_back({m->header.stamp, d.rotation, d.transl});
       } else {
         unread_rot_ += d.rotation;
         unread_trans_ += d.transl;
@@ -521,6 +574,7 @@ private:
       return;
     }
     note_first_reading(m->header.stamp);
+    if (every_scan_) image_queue_.push_back({m->header.stamp, image_});
     image_stamp_ = m->header.stamp;
     ++image_seq_;
   }
@@ -534,7 +588,7 @@ private:
     const auto& q = m->pose.pose.orientation;
     truths_.push_back({m->header.stamp,
                        {m->pose.pose.position.x, m->pose.pose.position.y, rosconv::yaw_of(q.x, q.y, q.z, q.w)}});
-    if (truths_.size() > 64) truths_.pop_front();
+    if (truths_.size() > (every_scan_ ? 100000u : 64u)) truths_.pop_front();
   }
 
   void on_label(const rosmsg::ptr<rosmsg::Joy>& m) {
@@ -545,7 +599,7 @@ private:
       return;
     }
     labels_.push_back({m->header.stamp, m->buttons[0] != 0, m->buttons[1] != 0});
-    if (labels_.size() > 64) labels_.pop_front();
+    if (labels_.size() > (every_scan_ ? 100000u : 64u)) labels_.pop_front();
   }
 
   void on_report(const rosmsg::ptr<rosmsg::String>& m) {
@@ -570,7 +624,10 @@ private:
                                topic(truth_sub_))
                  : stale_message("ground-truth pose", truths_.back().stamp);
     });
-    return truths_.back().pose;
+    const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
+    for (auto it = truths_.rbegin(); it != truths_.rend(); ++it)
+      if (it->stamp <= until) return it->pose;
+    return truths_.front().pose;
   }
 
   // The label of the image GETIMAGE returned last (before any: of the newest scan's cycle).
@@ -579,7 +636,7 @@ private:
     if (!opt_.training && labels_.empty() && label_sub_.getNumPublishers() == 0) return std::nullopt;
     const ros::Time ref = image_read_ ? image_read_stamp_ : scan_stamp_;
     const ros::Duration tol(sync_tolerance_);
-    wait([&] { return !labels_.empty() && labels_.back().stamp >= ref - tol; },
+    wait([&] { return !labels_.empty() && labels_.back().stamp >= earlier(ref, sync_tolerance_); },
          "gesture label (training mode)", topic(label_sub_), false, [&] {
            return fmt::format("no sensor_msgs/Joy on {} stamped within {} s of the image's {:.3f}",
                               topic(label_sub_), sync_tolerance_, ref.toSec());
@@ -591,7 +648,12 @@ private:
 
   // ---- scans, the trace and the report ----
   void deliver_scan() {
-    const double t = (scan_stamp_ - t0_).toSec();
+    ros::Time stamp = scan_stamp_;
+    if (every_scan_) {
+      stamp = scan_queue_.front().stamp;
+      pending_scan_cm_ = scan_queue_.front().cm;
+    }
+    const double t = (stamp - t0_).toSec();
     if (opt_.time_limit > 0 && t > opt_.time_limit + 1e-6) {
       is_time_up_ = true;
       throw time_up();
@@ -599,7 +661,14 @@ private:
     close_line();
     scan_cm_ = pending_scan_cm_;
     scan_read_ = scan_seq_;
-    now_stamp_ = scan_stamp_;
+    now_stamp_ = stamp;
+    if (every_scan_) {
+      scan_queue_.pop_front();
+      // Truths and labels older than this cycle's are no longer needed.
+      const ros::Time keep = earlier(stamp, sync_tolerance_ + 1.0);
+      while (truths_.size() > 1 && truths_[1].stamp <= keep) truths_.pop_front();
+      while (labels_.size() > 1 && labels_[1].stamp <= keep) labels_.pop_front();
+    }
     ++scans_read_;
     line_open_ = true;
   }
@@ -705,6 +774,7 @@ private:
         {"simulator_report", sim != nullptr},
         {"scans_read", scans_read_},
         {"scans_received", scan_seq_},
+        {"every_scan", every_scan_},
         {"commands_sent", commands_sent_},
         {"odometry_jumps", odom_jumps_},
         {"stops_while_waiting", stops_},
@@ -748,6 +818,22 @@ private:
   double cmd_v_ = 0, cmd_w_ = 0; // m/s, rad/s
   long commands_sent_ = 0, stops_ = 0;
 
+  bool every_scan_ = false; // ~every_scan: read the scans in order, none skipped (a bag)
+  struct queued_scan {
+    ros::Time stamp;
+    std::array<double, sonar_count> cm;
+  };
+  struct queued_odometry {
+    ros::Time stamp;
+    double rotation, transl; // rad, m
+  };
+  struct queued_image {
+    ros::Time stamp;
+    std::array<double, image_pixels> pixels;
+  };
+  std::deque<queued_scan> scan_queue_;
+  std::deque<queued_odometry> odom_queue_;
+  std::deque<queued_image> image_queue_;
   std::array<double, sonar_count> scan_cm_{}, pending_scan_cm_{};
   ros::Time scan_stamp_;
   long scan_seq_ = 0, scan_read_ = 0, scans_read_ = 0;

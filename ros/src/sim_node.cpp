@@ -40,7 +40,7 @@ struct node_params {
   std::string world_path, guide = "off", report, trace;
   int seed = 1, min_subscribers = 0;
   bool lockstep = true, people = true, dispatcher = true;
-  double rate = 1.0, time_limit = 0, start_time = 1.0;
+  double rate = 1.0, time_limit = 0, start_time = 1.0, start_delay = 0;
   double guide_weave = sim_options{}.guide_weave, guide_turn_every = sim_options{}.guide_turn_every;
 };
 
@@ -62,9 +62,11 @@ node_params read_params(ros::NodeHandle& p) {
   p.param("dispatcher", n.dispatcher, true);
   p.param("start_time", n.start_time, 1.0);
   p.param("min_subscribers", n.min_subscribers, 0);
+  p.param("start_delay", n.start_delay, 0.0);
   if (n.seed < 0) throw error(fmt::format("~seed = {}: a seed is >= 0", n.seed));
   if (!(n.rate >= 0)) throw error(fmt::format("~rate = {}: a real-time factor >= 0 (0: as fast as possible)", n.rate));
   if (!(n.time_limit >= 0)) throw error(fmt::format("~time = {}: seconds >= 0 (0: no limit)", n.time_limit));
+  if (!(n.start_delay >= 0)) throw error(fmt::format("~start_delay = {}: wall seconds >= 0", n.start_delay));
   if (!(n.start_time > 0)) throw error(fmt::format("~start_time = {}: ROS time 0 means 'no clock yet'; use > 0", n.start_time));
   if (n.guide != "off" && n.guide != "on" && n.guide != "hold")
     throw error(fmt::format("~guide = '{}': off, on or hold", n.guide));
@@ -86,14 +88,16 @@ public:
     nh.setParam("robot_constants/b_y", c.yb / 100);
     nh.setParam("robot_constants/max_trans_vel", c.max_trans_vel / 100);
     nh.setParam("robot_constants/max_rot_vel", c.max_rot_vel);
-    clock_pub_ = nh.advertise<rosmsg::Clock>("/clock", 10);
-    sonar_pub_ = nh.advertise<rosmsg::LaserScan>("sonar", 10, true);
-    odom_pub_ = nh.advertise<rosmsg::Odometry>("odom", 10, true);
-    image_pub_ = nh.advertise<rosmsg::Image>("image", 10, true);
-    truth_pub_ = nh.advertise<rosmsg::Odometry>("base_pose_ground_truth", 10, true);
-    label_pub_ = nh.advertise<rosmsg::Joy>("gesture_label", 10, true);
+    // Queues of 1000: free-running, a recorder that falls behind for a while must not lose
+    // messages (lock-stepped, at most one cycle is ever queued).
+    clock_pub_ = nh.advertise<rosmsg::Clock>("/clock", 1000);
+    sonar_pub_ = nh.advertise<rosmsg::LaserScan>("sonar", 1000, true);
+    odom_pub_ = nh.advertise<rosmsg::Odometry>("odom", 1000, true);
+    image_pub_ = nh.advertise<rosmsg::Image>("image", 1000, true);
+    truth_pub_ = nh.advertise<rosmsg::Odometry>("base_pose_ground_truth", 1000, true);
+    label_pub_ = nh.advertise<rosmsg::Joy>("gesture_label", 1000, true);
     button_pub_ = nh.advertise<rosmsg::Empty>("button", 20);
-    report_pub_ = nh.advertise<rosmsg::String>("sim_report", 4, true);
+    report_pub_ = nh.advertise<rosmsg::String>("sim_report", 1000, true);
     const auto hints = ros::TransportHints().tcpNoDelay();
     cmd_sub_ = nh.subscribe("cmd_vel", 1000, &sim_node::on_cmd, this, hints);
     horn_sub_ = nh.subscribe("horn", 100, &sim_node::on_horn, this, hints);
@@ -158,9 +162,27 @@ private:
   void on_cmd(const rosmsg::ptr<rosmsg::Twist>& m) { commands_.push_back(*m); }
   void on_horn(const rosmsg::ptr<rosmsg::Empty>&) { ++horns_pending_; }
 
+  // Free-running, the first step waits until ~min_subscribers subscribers (a recorder) are
+  // connected to each topic a recording needs, /clock included (a recorder on the simulator's
+  // clock drops what arrives before its first /clock).
   void wait_for_subscribers() {
-    while (ros::ok() && static_cast<int>(sonar_pub_.getNumSubscribers()) < p_.min_subscribers)
+    auto enough = [&] {
+      for (const ros::Publisher* p : {&clock_pub_, &sonar_pub_, &odom_pub_, &image_pub_, &truth_pub_, &label_pub_})
+        if (static_cast<int>(p->getNumSubscribers()) < p_.min_subscribers) return false;
+      return true;
+    };
+    while (ros::ok() && !enough()) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+      publish_clock(sim_.time());
+    }
+    // Then ~start_delay wall seconds more: a recorder that has just subscribed may take a while
+    // before its callbacks run (rosbag record opens its bag), and it would record the first
+    // cycles late, all at one time.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(p_.start_delay);
+    while (ros::ok() && std::chrono::steady_clock::now() < until) {
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+      publish_clock(sim_.time());
+    }
   }
 
   ros::Time stamp_of(double t) const { return ros::Time(p_.start_time + t); }

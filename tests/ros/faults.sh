@@ -61,7 +61,7 @@ echo "short scan: $(grep -o 'error: .*' "$out/short_scan.log" | cut -c1-110)"
 
 # 4. Odometry that jumps 5 m: the jump is not motion; the run goes on.
 with_robot odom_jump odom_jump 0 --train --time 10
-python3 - "$out/odom_jump.report.json" "$out/odom_jump.trace" <<'PY' || fail "odom_jump: see above"
+/usr/bin/python3 - "$out/odom_jump.report.json" "$out/odom_jump.trace" <<'PY' || fail "odom_jump: see above"
 import json, sys
 report = json.load(open(sys.argv[1]))
 lines = [json.loads(l) for l in open(sys.argv[2])]
@@ -79,6 +79,6 @@ with_robot stale_image stale_image 1 --train --ros-arg _timeout:=3 --ros-arg _st
 expect_log stale_image "no camera image within 3 s: the newest image is stamped [0-9.]* s before the newest scan"
 grep -q "the last 0 m/s 0 rad/s" "$out/stale_image.robot.log" || fail "stale_image: the robot was not stopped"
 expect_written stale_image.weights.json stale_image.report.json stale_image.trace
-python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['ros']['stops_while_waiting']==1, r['ros']" \
+/usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['ros']['stops_while_waiting']==1, r['ros']" \
   "$out/stale_image.report.json" || fail "stale_image: the stop is not in the report"
 echo "stale image: $(grep -o 'error: .*' "$out/stale_image.log" | cut -c1-120)"

@@ -20,7 +20,7 @@ compare() { # NAME PROGRAM SEED COLLISIONS(none|some)
     fail "$name --robot ros exited with $?"
   echo "$name: $seconds simulated seconds through ROS in $((SECONDS - start)) s"
   ros_stop "$node_pid"
-  python3 - "$out/$name.sim.json" "$out/$name.ros.json" "$expect" "$seconds" <<'PY' || fail "$name: the reports differ"
+  /usr/bin/python3 - "$out/$name.sim.json" "$out/$name.ros.json" "$expect" "$seconds" <<'PY' || fail "$name: the reports differ"
 import json, sys
 sim, ros = (json.load(open(p)) for p in sys.argv[1:3])
 expect, seconds = sys.argv[3], float(sys.argv[4])
@@ -36,7 +36,7 @@ print(f"  collisions {ros['collisions']}, sim_seconds {ros['sim_seconds']}, scan
       f"distance {ros['distance_m']:.2f} m: the same in both")
 sys.exit(1 if diff else 0)
 PY
-  [[ $(wc -l <"$out/$name.ros.trace") == $(python3 -c "print(int($seconds / 0.5) + 1)") ]] ||
+  [[ $(wc -l <"$out/$name.ros.trace") == $(/usr/bin/python3 -c "print(int($seconds / 0.5) + 1)") ]] ||
     fail "$name: the trace has $(wc -l <"$out/$name.ros.trace") lines"
 }
 compare spin "$spin" 4 none

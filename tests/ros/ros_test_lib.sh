@@ -1,18 +1,30 @@
 # Shared by the ROS tests (sourced): a ROS master of their own on a free loopback port, the
 # processes they start, and their end. Every process started through ros_bg is ended when the
-# test script exits (SIGINT, then SIGKILL after 3 s); every wait is bounded.
+# test script exits (SIGINT, SIGTERM after 1 s, SIGKILL after 3 s more); every wait is bounded.
 set -euo pipefail
 ros_pids=()
+# Background jobs of a script ignore SIGINT unless they handle it themselves (roscpp nodes do;
+# rosmaster, a Python program, does not): SIGINT first, then SIGTERM, then SIGKILL.
 ros_cleanup() {
   local p
   for p in "${ros_pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  for _ in $(seq 1 10); do
+    local alive=0
+    for p in "${ros_pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [[ $alive == 0 ]] && break
+    sleep 0.1
+  done
+  for p in "${ros_pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   for _ in $(seq 1 30); do
     local alive=0
     for p in "${ros_pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
     [[ $alive == 0 ]] && break
     sleep 0.1
   done
-  for p in "${ros_pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  for p in "${ros_pids[@]}"; do
+    kill -0 "$p" 2>/dev/null && echo "ros test: $(ps -o args= -p "$p" | cut -c1-80) did not end on SIGINT" >&2
+    kill -KILL "$p" 2>/dev/null || true
+  done
   ros_pids=()
 }
 trap ros_cleanup EXIT
@@ -30,12 +42,13 @@ ros_bg() {
 ros_stop() {
   kill -INT "$1" 2>/dev/null || true
   for _ in $(seq 1 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$1" 2>/dev/null && echo "ros test: $(ps -o args= -p "$1" | cut -c1-80) did not end on SIGINT" >&2
   kill -KILL "$1" 2>/dev/null || true
   wait "$1" 2>/dev/null || true
 }
 
 ros_free_port() {
-  python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+  /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
 }
 
 # ros_start_master DIR: rosmaster --core on a free port of 127.0.0.1, logs under DIR.
