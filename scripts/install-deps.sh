@@ -11,6 +11,10 @@ packages=(
   catch2 libbenchmark-dev                   # tests and benchmarks
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
+  # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
+  ros-core ros-core-dev libroscpp-dev librosbag-dev
+  python3-rosbag python3-rostopic python3-rosparam python3-rosmaster    # rosbag, rostopic, rosmaster
+  libstd-msgs-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libros-rosgraph-msgs-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -47,6 +47,7 @@ add_test(NAME "package: consumer builds and runs"
                  --build-generator ${CMAKE_GENERATOR}
                  --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/installed
                                  -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+                                 -DCES_EXPECT_ROS=$<TARGET_EXISTS:ces_ros>
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 

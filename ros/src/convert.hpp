@@ -39,7 +39,8 @@ inline double wrap_2pi(double a) {
 // +15 degrees, so the scan's index j looks at +15j degrees and holds sonar (24 - j) % 24. The
 // backend reads any 24-range scan whose increment is +-15 degrees, whatever angle_min, by each
 // range's own angle.
-inline std::array<float, sonar_count> sonar_to_scan_ranges(std::span<const double, sonar_count> cm) {
+inline std::array<float, sonar_count>
+sonar_to_scan_ranges(std::span<const double, sonar_count> cm) {
   std::array<float, sonar_count> r{};
   for (std::size_t j = 0; j < sonar_count; ++j)
     r[j] = static_cast<float>(cm[(sonar_count - j) % sonar_count] / 100.0);
@@ -119,7 +120,9 @@ inline double yaw_of(double qx, double qy, double qz, double qw) {
 struct quaternion {
   double x = 0, y = 0, z = 0, w = 1;
 };
-inline quaternion quaternion_of_yaw(double yaw) { return {0, 0, std::sin(yaw / 2), std::cos(yaw / 2)}; }
+inline quaternion quaternion_of_yaw(double yaw) {
+  return {0, 0, std::sin(yaw / 2), std::cos(yaw / 2)};
+}
 
 // ---- Camera images (sensor_msgs/Image) -> the program's 20 x 15 grey image ----
 //
@@ -131,12 +134,18 @@ inline void image_to_grey(std::uint32_t width, std::uint32_t height, std::string
                           std::span<double, image_pixels> out, std::string_view topic) {
   int channels = 0, bytes = 0;
   bool is_float = false;
-  if (encoding == "mono8") channels = 1, bytes = 1;
-  else if (encoding == "mono16") channels = 1, bytes = 2;
-  else if (encoding == "32FC1") channels = 1, bytes = 4, is_float = true;
-  else if (encoding == "64FC1") channels = 1, bytes = 8, is_float = true;
-  else if (encoding == "rgb8" || encoding == "bgr8") channels = 3, bytes = 1;
-  else if (encoding == "rgba8" || encoding == "bgra8") channels = 4, bytes = 1;
+  if (encoding == "mono8")
+    channels = 1, bytes = 1;
+  else if (encoding == "mono16")
+    channels = 1, bytes = 2;
+  else if (encoding == "32FC1")
+    channels = 1, bytes = 4, is_float = true;
+  else if (encoding == "64FC1")
+    channels = 1, bytes = 8, is_float = true;
+  else if (encoding == "rgb8" || encoding == "bgr8")
+    channels = 3, bytes = 1;
+  else if (encoding == "rgba8" || encoding == "bgra8")
+    channels = 4, bytes = 1;
   else
     throw error(fmt::format("the image on {} has encoding '{}'; readable: mono8, mono16, 32FC1, "
                             "64FC1, rgb8, bgr8, rgba8, bgra8",
@@ -169,7 +178,8 @@ inline void image_to_grey(std::uint32_t width, std::uint32_t height, std::string
     return v;
   };
   auto grey = [&](std::uint32_t x, std::uint32_t y) {
-    const std::size_t off = static_cast<std::size_t>(y) * step + static_cast<std::size_t>(x) * channels * bytes;
+    const std::size_t off =
+        static_cast<std::size_t>(y) * step + static_cast<std::size_t>(x) * channels * bytes;
     if (channels == 1) return value(off);
     const double c0 = value(off), c1 = value(off + 1), c2 = value(off + 2);
     const double r = bgr ? c2 : c0, b = bgr ? c0 : c2;
@@ -178,9 +188,11 @@ inline void image_to_grey(std::uint32_t width, std::uint32_t height, std::string
   std::array<double, image_pixels> sum{};
   std::array<int, image_pixels> count{};
   for (std::uint32_t y = 0; y < height; ++y) {
-    const std::size_t oy = std::min<std::size_t>(image_height - 1, (2 * y + 1) * image_height / (2 * height));
+    const std::size_t oy =
+        std::min<std::size_t>(image_height - 1, (2 * y + 1) * image_height / (2 * height));
     for (std::uint32_t x = 0; x < width; ++x) {
-      const std::size_t ox = std::min<std::size_t>(image_width - 1, (2 * x + 1) * image_width / (2 * width));
+      const std::size_t ox =
+          std::min<std::size_t>(image_width - 1, (2 * x + 1) * image_width / (2 * width));
       sum[oy * image_width + ox] += grey(x, y);
       ++count[oy * image_width + ox];
     }

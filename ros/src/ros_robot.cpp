@@ -63,13 +63,20 @@ double parse_seconds(const std::string& name, const std::string& text) {
 // The trace's names of the channels (the runtime's channel_name, which this library does not link).
 std::string channel_key(target_channel c) {
   switch (c) {
-  case target_channel::x: return "x";
-  case target_channel::y: return "y";
-  case target_channel::theta: return "theta";
-  case target_channel::alpha: return "alpha";
-  case target_channel::gesture_left: return "gesture_left";
-  case target_channel::gesture_right: return "gesture_right";
-  case target_channel::gesture: return "gesture";
+  case target_channel::x:
+    return "x";
+  case target_channel::y:
+    return "y";
+  case target_channel::theta:
+    return "theta";
+  case target_channel::alpha:
+    return "alpha";
+  case target_channel::gesture_left:
+    return "gesture_left";
+  case target_channel::gesture_right:
+    return "gesture_right";
+  case target_channel::gesture:
+    return "gesture";
   }
   return "?";
 }
@@ -120,11 +127,15 @@ public:
     odom_jump_rad_ = num("odom_jump_rad", 1.0);
     button_tick_ = num("button_tick", 0.05);
     subscriber_wait_ = num("subscriber_wait", 2.0);
-    if (auto a = arg("every_scan")) every_scan_ = *a == "true" || *a == "1";
-    else pnh_->param("every_scan", every_scan_, false);
+    if (auto a = arg("every_scan"))
+      every_scan_ = *a == "true" || *a == "1";
+    else
+      pnh_->param("every_scan", every_scan_, false);
     std::string on_timeout = "error";
-    if (auto a = arg("on_timeout")) on_timeout = *a;
-    else pnh_->param<std::string>("on_timeout", on_timeout, "error");
+    if (auto a = arg("on_timeout"))
+      on_timeout = *a;
+    else
+      pnh_->param<std::string>("on_timeout", on_timeout, "error");
     if (on_timeout != "error" && on_timeout != "end")
       throw error(fmt::format("ROS parameter ~on_timeout = '{}': 'error' or 'end'", on_timeout));
     end_on_timeout_ = on_timeout == "end";
@@ -138,7 +149,8 @@ public:
     odom_sub_ = nh_->subscribe("odom", q ? q : 200, &ros_robot::on_odom, this, hints);
     image_sub_ = nh_->subscribe("image", q ? q : 2, &ros_robot::on_image, this, hints);
     button_sub_ = nh_->subscribe("button", 20, &ros_robot::on_button, this, hints);
-    truth_sub_ = nh_->subscribe("base_pose_ground_truth", q ? q : 20, &ros_robot::on_truth, this, hints);
+    truth_sub_ =
+        nh_->subscribe("base_pose_ground_truth", q ? q : 20, &ros_robot::on_truth, this, hints);
     label_sub_ = nh_->subscribe("gesture_label", q ? q : 20, &ros_robot::on_label, this, hints);
     report_sub_ = nh_->subscribe("sim_report", 8, &ros_robot::on_report, this, hints);
     if (!opt_.trace_path.empty()) open_trace();
@@ -167,7 +179,8 @@ public:
   // Reading every scan: the increments stamped up to the delivered scan's cycle (once the
   // cycle's reading has arrived); a second call in the same cycle reads nothing more.
   odometry_reading odometry_of_delivered_scan() {
-    wait([&] { return odom_seq_ > 0 && in_cycle(odom_stamp_); }, "odometry", topic(odom_sub_), false,
+    wait([&] { return odom_seq_ > 0 && in_cycle(odom_stamp_); }, "odometry", topic(odom_sub_),
+         false,
          [&] { return no_reading_or_stale("odometry", odom_seq_, odom_stamp_, topic(odom_sub_)); });
     const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
     odometry_reading r;
@@ -187,7 +200,8 @@ public:
     // The reading of the newest scan's cycle, unread; when this cycle's has been read, the next
     // cycle's (a step is asked for); when it is still on its way, no step.
     wait([&] { return odom_seq_ != odom_read_ && in_cycle(odom_stamp_); }, "odometry",
-         topic(odom_sub_), [&] { return odom_seq_ > 0 && odom_seq_ == odom_read_ && in_cycle(odom_stamp_); },
+         topic(odom_sub_),
+         [&] { return odom_seq_ > 0 && odom_seq_ == odom_read_ && in_cycle(odom_stamp_); },
          [&] { return no_reading_or_stale("odometry", odom_seq_, odom_stamp_, topic(odom_sub_)); });
     odom_read_ = odom_seq_;
     odometry_reading r{unread_rot_, unread_trans_ * 100};
@@ -199,13 +213,15 @@ public:
 
   // Reading every scan: the newest image stamped in the delivered scan's cycle or before it.
   void image_of_delivered_scan(std::span<double, image_pixels> pixels) {
-    wait([&] { return image_seq_ > 0 && in_cycle(image_stamp_); }, "camera image", topic(image_sub_),
-         false, [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
+    wait([&] { return image_seq_ > 0 && in_cycle(image_stamp_); }, "camera image",
+         topic(image_sub_), false,
+         [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
     const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
     while (image_queue_.size() > 1 && image_queue_[1].stamp <= until) image_queue_.pop_front();
     image_read_ = image_seq_;
     image_read_stamp_ = image_queue_.front().stamp;
-    std::copy(image_queue_.front().pixels.begin(), image_queue_.front().pixels.end(), pixels.begin());
+    std::copy(image_queue_.front().pixels.begin(), image_queue_.front().pixels.end(),
+              pixels.begin());
   }
 
   void get_image(std::span<double, image_pixels> pixels) override {
@@ -215,7 +231,8 @@ public:
       return;
     }
     wait([&] { return image_seq_ != image_read_ && in_cycle(image_stamp_); }, "camera image",
-         topic(image_sub_), [&] { return image_seq_ > 0 && image_seq_ == image_read_ && in_cycle(image_stamp_); },
+         topic(image_sub_),
+         [&] { return image_seq_ > 0 && image_seq_ == image_read_ && in_cycle(image_stamp_); },
          [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
     image_read_ = image_seq_;
     image_read_stamp_ = image_stamp_;
@@ -250,7 +267,8 @@ public:
       const long seq = scan_seq_;
       wait([&] { return presses_pending_ > 0 || scan_seq_ != seq || ros::Time::now() >= until; },
            "button press or clock tick", topic(button_sub_), true);
-      if (have_t0_ && opt_.time_limit > 0 && (ros::Time::now() - t0_).toSec() > opt_.time_limit + 1e-6) {
+      if (have_t0_ && opt_.time_limit > 0 &&
+          (ros::Time::now() - t0_).toSec() > opt_.time_limit + 1e-6) {
         is_time_up_ = true;
         throw time_up();
       }
@@ -273,14 +291,18 @@ public:
     const std::optional<rosconv::planar_pose> p = truth_now();
     if (!p) return std::nan("");
     switch (c) {
-    case target_channel::x: return p->x * 100;
-    case target_channel::y: return p->y * 100;
-    case target_channel::theta: return rosconv::wrap_2pi(p->theta);
+    case target_channel::x:
+      return p->x * 100;
+    case target_channel::y:
+      return p->y * 100;
+    case target_channel::theta:
+      return rosconv::wrap_2pi(p->theta);
     case target_channel::alpha: {
       const double a = std::fmod(rosconv::wrap_2pi(p->theta), rosconv::pi);
       return a >= rosconv::pi ? 0.0 : a;
     }
-    default: return std::nan("");
+    default:
+      return std::nan("");
     }
   }
 
@@ -305,13 +327,20 @@ public:
     if (!std::isfinite(truth) || !std::isfinite(estimate)) return;
     double e = estimate - truth;
     switch (c) {
-    case target_channel::x: sq_x_ += (e / 100) * (e / 100), ++n_x_; break;
-    case target_channel::y: sq_y_ += (e / 100) * (e / 100), ++n_y_; break;
-    case target_channel::theta: e = rosconv::wrap_pi(e), sq_theta_ += e * e, ++n_theta_; break;
+    case target_channel::x:
+      sq_x_ += (e / 100) * (e / 100), ++n_x_;
+      break;
+    case target_channel::y:
+      sq_y_ += (e / 100) * (e / 100), ++n_y_;
+      break;
+    case target_channel::theta:
+      e = rosconv::wrap_pi(e), sq_theta_ += e * e, ++n_theta_;
+      break;
     case target_channel::alpha:
       e = std::remainder(e, rosconv::pi), sq_alpha_ += e * e, ++n_alpha_;
       break;
-    default: break;
+    default:
+      break;
     }
     if (trace_) line_estimates_[channel_key(c)] = {estimate, truth};
   }
@@ -379,9 +408,12 @@ private:
       double scale;
     };
     const item items[] = {
-        {"robot_constants/home_x", &constants_.xhome, 100}, {"robot_constants/home_y", &constants_.yhome, 100},
-        {"robot_constants/a_x", &constants_.xa, 100},       {"robot_constants/a_y", &constants_.ya, 100},
-        {"robot_constants/b_x", &constants_.xb, 100},       {"robot_constants/b_y", &constants_.yb, 100},
+        {"robot_constants/home_x", &constants_.xhome, 100},
+        {"robot_constants/home_y", &constants_.yhome, 100},
+        {"robot_constants/a_x", &constants_.xa, 100},
+        {"robot_constants/a_y", &constants_.ya, 100},
+        {"robot_constants/b_x", &constants_.xb, 100},
+        {"robot_constants/b_y", &constants_.yb, 100},
         {"robot_constants/max_trans_vel", &constants_.max_trans_vel, 100},
         {"robot_constants/max_rot_vel", &constants_.max_rot_vel, 1},
     };
@@ -413,8 +445,10 @@ private:
   void wait(Ready ready, std::string_view what, const std::string& topic_name, Step step_wanted,
             Why why = nullptr) {
     auto request_step = [&] {
-      if constexpr (std::is_same_v<Step, bool>) return step_wanted;
-      else return step_wanted();
+      if constexpr (std::is_same_v<Step, bool>)
+        return step_wanted;
+      else
+        return step_wanted();
     };
     const auto start = steady::now();
     bool stopped = false;
@@ -449,7 +483,8 @@ private:
           throw time_up();
         }
         std::string detail;
-        if constexpr (!std::is_same_v<Why, std::nullptr_t>) detail = why();
+        if constexpr (!std::is_same_v<Why, std::nullptr_t>)
+          detail = why();
         else
           detail = fmt::format("nothing arrived on {}; is the robot's driver (or ces_sim_node) "
                                "running, and the topic remapped to its name?",
@@ -586,8 +621,9 @@ private:
 
   void on_truth(const rosmsg::ptr<rosmsg::Odometry>& m) {
     const auto& q = m->pose.pose.orientation;
-    truths_.push_back({m->header.stamp,
-                       {m->pose.pose.position.x, m->pose.pose.position.y, rosconv::yaw_of(q.x, q.y, q.z, q.w)}});
+    truths_.push_back(
+        {m->header.stamp,
+         {m->pose.pose.position.x, m->pose.pose.position.y, rosconv::yaw_of(q.x, q.y, q.z, q.w)}});
     if (truths_.size() > (every_scan_ ? 100000u : 64u)) truths_.pop_front();
   }
 
@@ -605,8 +641,9 @@ private:
   void on_report(const rosmsg::ptr<rosmsg::String>& m) {
     nlohmann::json j = nlohmann::json::parse(m->data.begin(), m->data.end(), nullptr, false);
     if (j.is_discarded() || !j.contains("stamp_sec") || !j.contains("report")) return;
-    reports_.push_back({ros::Time(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>()),
-                        std::move(j["report"])});
+    reports_.push_back(
+        {ros::Time(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>()),
+         std::move(j["report"])});
     if (reports_.size() > 8) reports_.pop_front();
   }
 
@@ -615,7 +652,8 @@ private:
   // training mode too once the robot has published one (a simulator), otherwise there is none.
   std::optional<rosconv::planar_pose> truth_now() {
     queue_.callAvailable(ros::WallDuration(0));
-    if (!opt_.training && truths_.empty() && truth_sub_.getNumPublishers() == 0) return std::nullopt;
+    if (!opt_.training && truths_.empty() && truth_sub_.getNumPublishers() == 0)
+      return std::nullopt;
     auto ready = [&] { return !truths_.empty() && in_cycle(truths_.back().stamp); };
     wait(ready, "ground-truth pose (training mode)", topic(truth_sub_), false, [&] {
       return truths_.empty()
@@ -633,11 +671,13 @@ private:
   // The label of the image GETIMAGE returned last (before any: of the newest scan's cycle).
   std::optional<stamped_label> label_now() {
     queue_.callAvailable(ros::WallDuration(0));
-    if (!opt_.training && labels_.empty() && label_sub_.getNumPublishers() == 0) return std::nullopt;
+    if (!opt_.training && labels_.empty() && label_sub_.getNumPublishers() == 0)
+      return std::nullopt;
     const ros::Time ref = image_read_ ? image_read_stamp_ : scan_stamp_;
     const ros::Duration tol(sync_tolerance_);
     wait([&] { return !labels_.empty() && labels_.back().stamp >= earlier(ref, sync_tolerance_); },
-         "gesture label (training mode)", topic(label_sub_), false, [&] {
+         "gesture label (training mode)", topic(label_sub_), false,
+         [&] {
            return fmt::format("no sensor_msgs/Joy on {} stamped within {} s of the image's {:.3f}",
                               topic(label_sub_), sync_tolerance_, ref.toSec());
          });
@@ -760,7 +800,8 @@ private:
       r["theta_rmse_rad"] = rmse(sq_theta_, n_theta_);
       r["alpha_rmse_rad"] = rmse(sq_alpha_, n_alpha_);
       r["orientation_source"] = n_theta_ > 0 ? "theta" : "alpha";
-      r["orientation_rmse_rad"] = n_theta_ > 0 ? rmse(sq_theta_, n_theta_) : rmse(sq_alpha_, n_alpha_);
+      r["orientation_rmse_rad"] =
+          n_theta_ > 0 ? rmse(sq_theta_, n_theta_) : rmse(sq_alpha_, n_alpha_);
     }
     r["unattributed_train_calls"] = unattributed_;
     r["wall_seconds"] = wall;
@@ -799,7 +840,8 @@ private:
   std::unique_ptr<ros::NodeHandle> nh_, pnh_;
   ros::CallbackQueue queue_;
   ros::Publisher cmd_pub_, horn_pub_;
-  ros::Subscriber sonar_sub_, odom_sub_, image_sub_, button_sub_, truth_sub_, label_sub_, report_sub_;
+  ros::Subscriber sonar_sub_, odom_sub_, image_sub_, button_sub_, truth_sub_, label_sub_,
+      report_sub_;
 
   double timeout_ = 10, startup_timeout_ = 30, stop_after_ = 1, sync_tolerance_ = 0.25;
   double odom_jump_m_ = 0.5, odom_jump_rad_ = 1.0, button_tick_ = 0.05, subscriber_wait_ = 2.0;

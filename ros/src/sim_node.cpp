@@ -34,7 +34,9 @@ namespace {
 
 using namespace ces;
 
-extern "C" void on_terminate(int) { ros::requestShutdown(); }
+extern "C" void on_terminate(int) {
+  ros::requestShutdown();
+}
 
 struct node_params {
   std::string world_path, guide = "off", report, trace;
@@ -64,10 +66,16 @@ node_params read_params(ros::NodeHandle& p) {
   p.param("min_subscribers", n.min_subscribers, 0);
   p.param("start_delay", n.start_delay, 0.0);
   if (n.seed < 0) throw error(fmt::format("~seed = {}: a seed is >= 0", n.seed));
-  if (!(n.rate >= 0)) throw error(fmt::format("~rate = {}: a real-time factor >= 0 (0: as fast as possible)", n.rate));
-  if (!(n.time_limit >= 0)) throw error(fmt::format("~time = {}: seconds >= 0 (0: no limit)", n.time_limit));
-  if (!(n.start_delay >= 0)) throw error(fmt::format("~start_delay = {}: wall seconds >= 0", n.start_delay));
-  if (!(n.start_time > 0)) throw error(fmt::format("~start_time = {}: ROS time 0 means 'no clock yet'; use > 0", n.start_time));
+  if (!(n.rate >= 0))
+    throw error(
+        fmt::format("~rate = {}: a real-time factor >= 0 (0: as fast as possible)", n.rate));
+  if (!(n.time_limit >= 0))
+    throw error(fmt::format("~time = {}: seconds >= 0 (0: no limit)", n.time_limit));
+  if (!(n.start_delay >= 0))
+    throw error(fmt::format("~start_delay = {}: wall seconds >= 0", n.start_delay));
+  if (!(n.start_time > 0))
+    throw error(
+        fmt::format("~start_time = {}: ROS time 0 means 'no clock yet'; use > 0", n.start_time));
   if (n.guide != "off" && n.guide != "on" && n.guide != "hold")
     throw error(fmt::format("~guide = '{}': off, on or hold", n.guide));
   return n;
@@ -111,7 +119,8 @@ public:
       while (ros::ok()) {
         rosmsg::Twist cmd = last_cmd_;
         if (p_.lockstep) {
-          while (ros::ok() && commands_.empty()) ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+          while (ros::ok() && commands_.empty())
+            ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
           if (!ros::ok()) break;
           cmd = commands_.front();
           commands_.pop_front();
@@ -167,7 +176,8 @@ private:
   // clock drops what arrives before its first /clock).
   void wait_for_subscribers() {
     auto enough = [&] {
-      for (const ros::Publisher* p : {&clock_pub_, &sonar_pub_, &odom_pub_, &image_pub_, &truth_pub_, &label_pub_})
+      for (const ros::Publisher* p :
+           {&clock_pub_, &sonar_pub_, &odom_pub_, &image_pub_, &truth_pub_, &label_pub_})
         if (static_cast<int>(p->getNumSubscribers()) < p_.min_subscribers) return false;
       return true;
     };
@@ -178,7 +188,8 @@ private:
     // Then ~start_delay wall seconds more: a recorder that has just subscribed may take a while
     // before its callbacks run (rosbag record opens its bag), and it would record the first
     // cycles late, all at one time.
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(p_.start_delay);
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(p_.start_delay);
     while (ros::ok() && std::chrono::steady_clock::now() < until) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
       publish_clock(sim_.time());
@@ -202,7 +213,8 @@ private:
       awaiting_press_ = true;
     }
     if (!std::isfinite(cmd.linear.x) || !std::isfinite(cmd.angular.z)) {
-      std::fprintf(stderr, "ces_sim_node: a cmd_vel that is not finite (%g, %g) is read as a stop\n",
+      std::fprintf(stderr,
+                   "ces_sim_node: a cmd_vel that is not finite (%g, %g) is read as a stop\n",
                    cmd.linear.x, cmd.angular.z);
       sim_.set_velocity(0, 0);
     } else {
@@ -281,8 +293,9 @@ private:
     label_pub_.publish(label);
 
     rosmsg::String rep;
-    const std::string text = fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}",
-                                         stamp.sec, stamp.nsec, sim_.report_json());
+    const std::string text =
+        fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}", stamp.sec,
+                    stamp.nsec, sim_.report_json());
     rep.data.assign(text.begin(), text.end());
     report_pub_.publish(rep);
 
@@ -303,7 +316,8 @@ private:
 
   node_params p_;
   simulator sim_;
-  ros::Publisher clock_pub_, sonar_pub_, odom_pub_, image_pub_, truth_pub_, label_pub_, button_pub_, report_pub_;
+  ros::Publisher clock_pub_, sonar_pub_, odom_pub_, image_pub_, truth_pub_, label_pub_, button_pub_,
+      report_pub_;
   ros::Subscriber cmd_sub_, horn_sub_;
   std::deque<rosmsg::Twist> commands_;
   rosmsg::Twist last_cmd_;

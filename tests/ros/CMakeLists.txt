@@ -63,3 +63,8 @@ if(TARGET mail AND TARGET mail_sensors)
   set_tests_properties("ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
                        PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# A program that does not use ROS links nothing of it: no ROS or Boost library among its needs.
+add_test(NAME "ros: a program not run with --robot ros links nothing of ROS"
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_spin>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/links_no_ros.cmake)

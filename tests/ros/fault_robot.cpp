@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
     s.range_min = 0.08f, s.range_max = 8.0f;
     s.ranges.assign(fault == "sonar_size" && faulty ? 23 : 24, 1.5f);
     sonar.publish(s);
-    while (ros::ok() && commands == answered) ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+    while (ros::ok() && commands == answered)
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     ++answered;
     x += v * 0.5;
     odom_x += v * 0.5;

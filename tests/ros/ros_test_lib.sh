@@ -3,27 +3,40 @@
 # test script exits (SIGINT, SIGTERM after 1 s, SIGKILL after 3 s more); every wait is bounded.
 set -euo pipefail
 ros_pids=()
+# ros_mine PID: PID is still a running child of this shell. A process that has ended may have
+# its number given to another program's process; only our own are ever signalled.
+ros_mine() {
+  local line
+  line=$(ps -o ppid=,stat= -p "$1" 2>/dev/null) || return 1
+  read -r ppid stat <<<"$line"
+  [[ $ppid == "$$" && $stat != Z* ]]
+}
+
 # Background jobs of a script ignore SIGINT unless they handle it themselves (roscpp nodes do;
 # rosmaster, a Python program, does not): SIGINT first, then SIGTERM, then SIGKILL.
 ros_cleanup() {
-  local p
+  local p mine=()
+  for p in "${ros_pids[@]}"; do ros_mine "$p" && mine+=("$p"); done
+  ros_pids=("${mine[@]}")
   for p in "${ros_pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
   for _ in $(seq 1 10); do
     local alive=0
-    for p in "${ros_pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    for p in "${ros_pids[@]}"; do ros_mine "$p" && alive=1; done
     [[ $alive == 0 ]] && break
     sleep 0.1
   done
-  for p in "${ros_pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for p in "${ros_pids[@]}"; do ros_mine "$p" && kill -TERM "$p" 2>/dev/null; done
   for _ in $(seq 1 30); do
     local alive=0
-    for p in "${ros_pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    for p in "${ros_pids[@]}"; do ros_mine "$p" && alive=1; done
     [[ $alive == 0 ]] && break
     sleep 0.1
   done
   for p in "${ros_pids[@]}"; do
-    kill -0 "$p" 2>/dev/null && echo "ros test: $(ps -o args= -p "$p" | cut -c1-80) did not end on SIGINT" >&2
-    kill -KILL "$p" 2>/dev/null || true
+    if ros_mine "$p"; then
+      echo "ros test: $(ps -o args= -p "$p" | cut -c1-80) did not end on SIGINT or SIGTERM" >&2
+      kill -KILL "$p" 2>/dev/null || true
+    fi
   done
   ros_pids=()
 }
@@ -40,11 +53,18 @@ ros_bg() {
 
 # ros_stop PID: ends one process started with ros_bg (SIGINT, SIGKILL after 5 s) and waits.
 ros_stop() {
-  kill -INT "$1" 2>/dev/null || true
-  for _ in $(seq 1 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
-  kill -0 "$1" 2>/dev/null && echo "ros test: $(ps -o args= -p "$1" | cut -c1-80) did not end on SIGINT" >&2
-  kill -KILL "$1" 2>/dev/null || true
+  local p rest=()
+  if ros_mine "$1"; then
+    kill -INT "$1" 2>/dev/null || true
+    for _ in $(seq 1 50); do ros_mine "$1" || break; sleep 0.1; done
+    if ros_mine "$1"; then
+      echo "ros test: $(ps -o args= -p "$1" | cut -c1-80) did not end on SIGINT" >&2
+      kill -KILL "$1" 2>/dev/null || true
+    fi
+  fi
   wait "$1" 2>/dev/null || true
+  for p in "${ros_pids[@]}"; do [[ $p == "$1" ]] || rest+=("$p"); done
+  ros_pids=("${rest[@]}")
 }
 
 ros_free_port() {

@@ -102,8 +102,9 @@ TEST_CASE("an image that cannot be read is refused, naming the topic and why") {
                     Catch::Contains("/cam has encoding 'yuv422'"));
   CHECK_THROWS_WITH(image_to_grey(10, 10, "mono8", 10, false, d, out, "/cam"),
                     Catch::Contains("10 x 10; at least 20 x 15"));
-  CHECK_THROWS_WITH(image_to_grey(640, 480, "mono8", 640, false, std::span(d).first(100), out, "/cam"),
-                    Catch::Contains("step 640 and 100 bytes"));
+  CHECK_THROWS_WITH(
+      image_to_grey(640, 480, "mono8", 640, false, std::span(d).first(100), out, "/cam"),
+      Catch::Contains("step 640 and 100 bytes"));
 }
 
 TEST_CASE("a program's file name becomes a valid ROS node name") {
