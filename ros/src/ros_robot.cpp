@@ -93,6 +93,7 @@ struct stamped_pose {
 struct stamped_label {
   ros::Time stamp;
   bool left = false, right = false;
+  int person = -1; // buttons[2] when given: 1 a person in view, 0 nobody; -1 not said
 };
 
 class ros_robot final : public robot {
@@ -257,12 +258,13 @@ public:
     check_time();
     horn_pub_.publish(rosmsg::Empty());
     ++horns_;
+    horn_unanswered_ = true;
   }
 
   bool get_button() override {
     check_time();
     queue_.callAvailable(ros::WallDuration(0));
-    if (presses_pending_ == 0) {
+    if (presses_pending_ == 0 && !(every_scan_ && horn_unanswered_)) {
       const ros::Time until = ros::Time::now() + ros::Duration(button_tick_);
       const long seq = scan_seq_;
       wait([&] { return presses_pending_ > 0 || scan_seq_ != seq || ros::Time::now() >= until; },
@@ -273,8 +275,17 @@ public:
         throw time_up();
       }
     }
-    if (presses_pending_ == 0) return false;
+    if (presses_pending_ == 0) {
+      // A bag cannot press the button for a program that was not there when it was recorded:
+      // reading every scan (a bag), a honk is answered at the next GETBUTTON.
+      if (every_scan_ && horn_unanswered_) {
+        horn_unanswered_ = false;
+        return true;
+      }
+      return false;
+    }
     --presses_pending_;
+    horn_unanswered_ = false;
     return true;
   }
 
@@ -634,7 +645,8 @@ private:
                         label_sub_.getTopic(), m->buttons.size()));
       return;
     }
-    labels_.push_back({m->header.stamp, m->buttons[0] != 0, m->buttons[1] != 0});
+    labels_.push_back({m->header.stamp, m->buttons[0] != 0, m->buttons[1] != 0,
+                       m->buttons.size() > 2 ? (m->buttons[2] != 0 ? 1 : 0) : -1});
     if (labels_.size() > (every_scan_ ? 100000u : 64u)) labels_.pop_front();
   }
 
@@ -742,6 +754,15 @@ private:
         have_pose = true;
       }
     if (!have_pose) j["pose"] = nullptr;
+    // The gesture class of the cycle's image (docs/simulator.md's trace): -1 when the label
+    // says nobody is in view, null without a label.
+    j["gesture"] = nullptr;
+    const ros::Time ref = image_read_stamp_.isZero() ? now_stamp_ : image_read_stamp_;
+    for (auto it = labels_.rbegin(); it != labels_.rend(); ++it)
+      if (it->stamp <= ref + ros::Duration(sync_tolerance_)) {
+        j["gesture"] = it->person == 0 ? -1 : (it->left ? 1 : 0) + (it->right ? 2 : 0);
+        break;
+      }
     j["targets"] = line_targets_;
     nlohmann::json est = nlohmann::json::object();
     for (const auto& [k, v] : line_estimates_) est[k] = {v.first, v.second};
@@ -891,6 +912,7 @@ private:
   long image_seq_ = 0, image_read_ = 0;
 
   long presses_pending_ = 0, presses_ = 0, horns_ = 0, unattributed_ = 0;
+  bool horn_unanswered_ = false;
   std::deque<stamped_pose> truths_;
   std::deque<stamped_label> labels_;
   std::deque<stamped_report> reports_;

@@ -289,7 +289,8 @@ private:
     rosmsg::Joy label;
     label.header.stamp = stamp;
     label.buttons = {sim_.target(target_channel::gesture_left) > 0.5 ? 1 : 0,
-                     sim_.target(target_channel::gesture_right) > 0.5 ? 1 : 0};
+                     sim_.target(target_channel::gesture_right) > 0.5 ? 1 : 0,
+                     sim_.visible_gesture() >= 0 ? 1 : 0};
     label_pub_.publish(label);
 
     rosmsg::String rep;

@@ -48,15 +48,14 @@ add_test(NAME "ros: no master, a silent topic, a short scan, jumping odometry, a
 set_tests_properties("ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
                      PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
-add_test(NAME "ros: a guided run recorded with rosbag trains a program from the bag alone"
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bag.sh $<TARGET_FILE:ces_sim_node>
-                 $<TARGET_FILE:ces_ros_learner> ${PROJECT_SOURCE_DIR}/ros/ces-bag-train
-                 ${CMAKE_CURRENT_BINARY_DIR}/bag)
-set_tests_properties("ros: a guided run recorded with rosbag trains a program from the bag alone"
-                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
-
 if(TARGET mail AND TARGET mail_sensors)
   add_dependencies(mail ces_ros)
+  add_test(NAME "ros: a guided run recorded with rosbag trains the mail robot from the bag alone"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bag.sh $<TARGET_FILE:ces_sim_node>
+                   $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors>
+                   ${PROJECT_SOURCE_DIR}/ros/ces-bag-train ${CMAKE_CURRENT_BINARY_DIR}/bag 120)
+  set_tests_properties("ros: a guided run recorded with rosbag trains the mail robot from the bag alone"
+                       PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
   add_test(NAME "ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mail.sh $<TARGET_FILE:ces_sim_node>
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors> ${CMAKE_CURRENT_BINARY_DIR}/mail)

@@ -1,29 +1,31 @@
 #!/usr/bin/env bash
-# Recording and training from a bag (docs/ros.md, "Training from a bag"): a guided run of
-# ces_sim_node is recorded with rosbag record; ces-bag-train then trains a program on the bag
-# alone (rosbag play --clock, --robot ros): its nets change. A file that is no bag is refused
-# with its name.
-#   bag.sh SIM_NODE LEARNER CES_BAG_TRAIN OUT_DIR
+# Recording and training from a bag, the workflow of docs/ros.md ("Recording and training from a
+# bag") on a short bag: a guided data-collection run of ces_sim_node (the mail robot's demo
+# route) is recorded with rosbag's recorder; the mail robot's nets are trained from the bag
+# alone (ces-bag-train: mail --train --robot ros under rosbag play --clock, then mail_sensors on
+# that run's trace); the robot then runs in-process and through ces_sim_node. The nets change,
+# every scan of the bag is read once, and a file that is no bag is refused with its name.
+#   bag.sh SIM_NODE MAIL MAIL_SENSORS CES_BAG_TRAIN OUT_DIR [SECONDS]
 source "$(dirname "$0")/ros_test_lib.sh"
-node=$1 learner=$2 bag_train=$3 out=$4
+node=$1 mail=$2 sensors=$3 bag_train=$4 out=$5 seconds=${6:-120}
 rm -rf "$out" && mkdir -p "$out"
 ros_start_master "$out"
 topics=(/sonar /odom /image /base_pose_ground_truth /gesture_label /button)
+scans_expected=$((seconds * 2 + 1))
 
-# 1. Record 60 s of a guided run (the operator at home with the dispatcher's gestures), the
-# simulator free-running at 10 times real time once the recorder has subscribed.
-ros_bg "$out/node.log" "$node" _guide:=on _lockstep:=false _rate:=10 _time:=60 _seed:=11 \
-  _min_subscribers:=1 _start_delay:=2
+# 1. Record the guided run, the simulator free-running at 10 times real time once the recorder
+# is connected. rosbag's recorder is run directly (the `rosbag record` command runs it; Debian
+# 12's Python wrapper cannot pass a SIGINT on from a script).
+ros_bg "$out/node.log" "$node" _guide:=on _lockstep:=false _rate:=10 "_time:=$seconds" _seed:=11 \
+  _guide_weave:=1.5 _guide_turn_every:=5 _min_subscribers:=1 _start_delay:=2
 node_pid=$ros_last_pid
 ros_wait_topic /sonar
-# rosbag record's own recorder (the `rosbag record` command runs it; its Python wrapper cannot
-# pass on a SIGINT in Debian 12's version, so the recorder is started and stopped directly).
 record=/usr/lib/rosbag/record # Debian's python3-rosbag
 [[ -x $record ]] || fail "rosbag's recorder $record is not installed (python3-rosbag)"
 ros_bg "$out/record.log" "$record" -O "$out/run.bag" "${topics[@]}" __name:=recorder
 record_pid=$ros_last_pid
-for _ in $(seq 1 300); do kill -0 "$node_pid" 2>/dev/null || break; sleep 0.1; done
-kill -0 "$node_pid" 2>/dev/null && fail "the simulator did not end its 60 s: $(cat "$out/node.log")"
+for _ in $(seq 1 $((seconds * 3 + 100))); do ros_mine "$node_pid" || break; sleep 0.1; done
+ros_mine "$node_pid" && fail "the simulator did not end its $seconds s: $(cat "$out/node.log")"
 sleep 1
 ros_stop "$record_pid"
 [[ -s $out/run.bag ]] || fail "rosbag record wrote no bag: $(cat "$out/record.log")"
@@ -31,33 +33,60 @@ scans=$(rosbag info --yaml "$out/run.bag" | /usr/bin/python3 -c '
 import sys, yaml
 info = yaml.safe_load(sys.stdin)
 print(next(t["messages"] for t in info["topics"] if t["topic"] == "/sonar"))')
-(( scans >= 100 )) || fail "the bag has $scans scans of the 121"
+[[ $scans == "$scans_expected" ]] || fail "the bag has $scans scans, not $scans_expected"
 echo "recorded: $out/run.bag, $scans scans, $(du -k "$out/run.bag" | cut -f1) KiB"
 
-# 2. Weights to start from (a second in-process), then training from the bag alone.
-"$learner" --train --time 1 --weights "$out/start.json" >/dev/null
+# 2. The nets as they are before training (two seconds in-process), then the bag alone: the
+# mail robot's training run (its gesture nets, and the trace of labelled scans), then its
+# sensor nets on that trace.
+"$mail" --train --time 1 --seed 11 --weights "$out/start.json" >/dev/null 2>&1
 cp "$out/start.json" "$out/weights.json"
 start=$SECONDS
-timeout 120 "$bag_train" --rate 10 "$out/run.bag" -- "$learner" --weights "$out/weights.json" \
-  --report "$out/report.json" >"$out/train.log" 2>&1 || fail "ces-bag-train exited with $?: $(cat "$out/train.log")"
-echo "trained from the bag in $((SECONDS - start)) s"
-/usr/bin/python3 - "$out/start.json" "$out/weights.json" "$out/report.json" <<'PY' || fail "training from the bag"
+timeout 200 "$bag_train" --rate 10 "$out/run.bag" -- "$mail" --seed 11 --weights "$out/weights.json" \
+  --report "$out/train.json" --trace "$out/train.trace" >"$out/train.log" 2>&1 ||
+  fail "ces-bag-train exited with $?: $(tail -5 "$out/train.log")"
+cp "$out/weights.json" "$out/after_bag.json"
+timeout 200 "$sensors" --train --seed 11 --weights "$out/weights.json" -- "$out/train.trace" 2 \
+  >"$out/sensors.log" 2>&1 || fail "mail_sensors on the bag's trace exited with $?: $(cat "$out/sensors.log")"
+echo "trained from the bag in $((SECONDS - start)) s: $(tail -1 "$out/sensors.log" | cut -c1-120)"
+/usr/bin/python3 - "$out/start.json" "$out/after_bag.json" "$out/weights.json" "$out/train.json" \
+  "$scans_expected" "$seconds" <<'PY' || fail "training from the bag"
 import json, sys
-before, after, report = (json.load(open(p)) for p in sys.argv[1:4])
-assert report["training"] and report["ros"]["ended_by_timeout"], report
-# every scan of the bag, each once, in order (the bag's 60 s: 121 scans)
-assert report["ros"]["scans_read"] == 121 and report["sim_seconds"] == 60, report
-nets = lambda w: {a["name"]: a for a in w["approximators"]}
-b, a = nets(before), nets(after)
-changed = [k for k in b if not k.endswith(":inputs") and b[k] != a.get(k)]
-assert "netX" in changed and "netLeft" in changed, f"changed: {changed}"
-print(f"nets changed: {', '.join(sorted(changed))}; {report['ros']['scans_read']} scans read")
+start, after_bag, final, report = (json.load(open(p)) for p in sys.argv[1:5])
+scans, seconds = int(sys.argv[5]), float(sys.argv[6])
+nets = lambda w: {a["name"]: a for a in w["approximators"] if not a["name"].endswith(":inputs")}
+s, b, f = nets(start), nets(after_bag), nets(final)
+by_bag = sorted(k for k in s if s[k] != b.get(k))
+by_sensors = sorted(k for k in b if b[k] != f.get(k))
+# every scan of the bag, each once, in order
+assert report["training"] and report["ros"]["every_scan"] and report["ros"]["ended_by_timeout"], report
+assert report["ros"]["scans_read"] == scans and report["sim_seconds"] == seconds, report
+assert {"netLeft", "netRight"} <= set(by_bag), f"changed by the bag run: {by_bag}"
+assert {"netSonar", "netX", "netY"} <= set(by_sensors), f"changed by mail_sensors: {by_sensors}"
+print(f"nets changed by the bag run: {', '.join(by_bag)}; by mail_sensors on its trace: "
+      f"{', '.join(by_sensors)}; {report['ros']['scans_read']} scans read")
 PY
 
-# 3. A bad bag is refused with its name.
+# 3. The trained robot runs in-process and through ces_sim_node.
+timeout 60 "$mail" --time 30 --seed 12 --weights "$out/weights.json" --report "$out/test.json" \
+  >/dev/null || fail "the in-process test run exited with $?"
+ros_bg "$out/node2.log" "$node" __name:=sim_test _seed:=12
+node_pid=$ros_last_pid
+ros_wait_topic /sim_report
+timeout 60 "$mail" --robot ros --time 30 --seed 12 --weights "$out/weights.json" \
+  --report "$out/test_ros.json" >/dev/null || fail "the test run through ROS exited with $?"
+ros_stop "$node_pid"
+/usr/bin/python3 -c '
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a["sim_seconds"] == b["sim_seconds"] == 30, (a["sim_seconds"], b["sim_seconds"])
+print("test runs of 30 s: in-process %s collisions, through ROS %s" % (a["collisions"], b["collisions"]))
+' "$out/test.json" "$out/test_ros.json" || fail "the test runs"
+
+# 4. A bad bag is refused with its name.
 echo "not a bag" >"$out/broken.bag"
 status=0
-timeout 60 "$bag_train" "$out/broken.bag" -- "$learner" --weights "$out/weights.json" \
+timeout 60 "$bag_train" "$out/broken.bag" -- "$mail" --weights "$out/weights.json" \
   >"$out/broken.log" 2>&1 || status=$?
 [[ $status == 2 ]] || fail "a broken bag: exit status $status: $(cat "$out/broken.log")"
 grep -q "error: '$out/broken.bag' is not a readable ROS bag" "$out/broken.log" ||
