@@ -259,6 +259,35 @@ public:
     horn_pub_.publish(rosmsg::Empty());
     ++horns_;
     horn_unanswered_ = true;
+    // A simulator behind the topics says when the honk is in (its report counts it), so that
+    // the next command cannot overtake it: ROS orders no message on `horn` against `cmd_vel`.
+    queue_.callAvailable(ros::WallDuration(0));
+    if (report_sub_.getNumPublishers() > 0 || !reports_.empty())
+      wait([&] { return simulator_horns() >= horns_; }, "simulator's report of the honk",
+           topic(report_sub_), false, [&] {
+             return fmt::format("the simulator's report on {} counts {} honks of our {}",
+                                topic(report_sub_), simulator_horns(), horns_);
+           });
+  }
+
+  // A simulator behind the topics reports each cycle's button presses: the next command waits
+  // until that report and every press it counts have arrived (ROS orders no message on
+  // `button` against `sonar`), so the program never sees a press a cycle late.
+  bool cycle_settled() const {
+    if (reports_.empty() && report_sub_.getNumPublishers() == 0) return true;
+    for (auto it = reports_.rbegin(); it != reports_.rend(); ++it)
+      if (it->stamp == scan_stamp_) {
+        const nlohmann::json& r = it->report;
+        return !r.contains("button_presses") || !r["button_presses"].is_number() ||
+               presses_ >= r["button_presses"].get<long>();
+      }
+    return false;
+  }
+
+  long simulator_horns() const {
+    if (reports_.empty()) return -1;
+    const nlohmann::json& r = reports_.back().report;
+    return r.contains("horns") && r["horns"].is_number() ? r["horns"].get<long>() : -1;
   }
 
   bool get_button() override {
@@ -474,7 +503,7 @@ private:
       // subscriber, up to ~subscriber_wait seconds (a bag being played has none).
       // Before the first scan nothing is asked for: a lock-stepped simulator's first cycle is
       // on its way (latched), and a command now would skip it.
-      if (!step_outstanding_ && scan_seq_ > 0 && request_step()) {
+      if (!step_outstanding_ && scan_seq_ > 0 && request_step() && cycle_settled()) {
         if (cmd_pub_.getNumSubscribers() > 0 || no_cmd_subscriber_ || waited >= subscriber_wait_) {
           if (cmd_pub_.getNumSubscribers() == 0) no_cmd_subscriber_ = true;
           send_command(cmd_v_, cmd_w_);

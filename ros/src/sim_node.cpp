@@ -169,7 +169,23 @@ private:
   }
 
   void on_cmd(const rosmsg::ptr<rosmsg::Twist>& m) { commands_.push_back(*m); }
-  void on_horn(const rosmsg::ptr<rosmsg::Empty>&) { ++horns_pending_; }
+  // A honk is applied when it arrives: callbacks run only while the node waits between steps,
+  // so at the simulated instant of the program's call, as in one process. The report then sent
+  // (with the cycle's stamp) tells the backend the honk is in, before it asks for a step.
+  void on_horn(const rosmsg::ptr<rosmsg::Empty>&) {
+    sim_.horn();
+    awaiting_press_ = true;
+    publish_report(stamp_of(sim_.time()));
+  }
+
+  void publish_report(const ros::Time& stamp) {
+    rosmsg::String rep;
+    const std::string text =
+        fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}", stamp.sec,
+                    stamp.nsec, sim_.report_json());
+    rep.data.assign(text.begin(), text.end());
+    report_pub_.publish(rep);
+  }
 
   // Free-running, the first step waits until ~min_subscribers subscribers (a recorder) are
   // connected to each topic a recording needs, /clock included (a recorder on the simulator's
@@ -208,10 +224,6 @@ private:
   // tick by tick (GETBUTTON's poll) until the button is pressed, each press published.
   void step(const rosmsg::Twist& cmd) {
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));
-    for (; horns_pending_ > 0; --horns_pending_) {
-      sim_.horn();
-      awaiting_press_ = true;
-    }
     if (!std::isfinite(cmd.linear.x) || !std::isfinite(cmd.angular.z)) {
       std::fprintf(stderr,
                    "ces_sim_node: a cmd_vel that is not finite (%g, %g) is read as a stop\n",
@@ -293,12 +305,7 @@ private:
                      sim_.visible_gesture() >= 0 ? 1 : 0};
     label_pub_.publish(label);
 
-    rosmsg::String rep;
-    const std::string text =
-        fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}", stamp.sec,
-                    stamp.nsec, sim_.report_json());
-    rep.data.assign(text.begin(), text.end());
-    report_pub_.publish(rep);
+    publish_report(stamp);
 
     rosmsg::LaserScan ls;
     ls.header.stamp = stamp;
@@ -322,7 +329,6 @@ private:
   ros::Subscriber cmd_sub_, horn_sub_;
   std::deque<rosmsg::Twist> commands_;
   rosmsg::Twist last_cmd_;
-  int horns_pending_ = 0;
   bool awaiting_press_ = false;
   long long cycle_ = 0;
   rosconv::planar_pose odom_pose_;
