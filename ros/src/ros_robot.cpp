@@ -167,13 +167,19 @@ public:
   // ---- ces::robot ----
   void get_sonar(std::span<double, sonar_count> ranges_cm) override {
     check_time();
-    if (every_scan_) {
-      if (scan_queue_.empty())
-        wait([&] { return !scan_queue_.empty(); }, "sonar scan", topic(sonar_sub_), true);
-    } else if (scan_seq_ == scan_read_) {
-      wait([&] { return scan_seq_ != scan_read_; }, "sonar scan", topic(sonar_sub_), true);
+    queue_.callAvailable(ros::WallDuration(0));
+    if (stamp_matched()) {
+      auto ready = [&] {
+        return !scan_queue_.empty() && (scan_due_.isZero() || scan_queue_.back().stamp >= scan_due_);
+      };
+      if (!ready()) wait(ready, "sonar scan", topic(sonar_sub_), true);
+      scan_due_ = ros::Time();
+      deliver_scan(every_scan_ ? 0 : scan_at_program_time());
+    } else {
+      if (scan_seq_ == scan_read_)
+        wait([&] { return scan_seq_ != scan_read_; }, "sonar scan", topic(sonar_sub_), true);
+      deliver_scan(std::nullopt);
     }
-    deliver_scan();
     std::copy(scan_cm_.begin(), scan_cm_.end(), ranges_cm.begin());
   }
 
@@ -185,6 +191,7 @@ public:
          [&] { return no_reading_or_stale("odometry", odom_seq_, odom_stamp_, topic(odom_sub_)); });
     const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
     odometry_reading r;
+    unread_rot_ = unread_trans_ = 0;
     while (!odom_queue_.empty() && odom_queue_.front().stamp <= until) {
       r.rotation += odom_queue_.front().rotation;
       r.transl += odom_queue_.front().transl * 100;
@@ -197,7 +204,8 @@ public:
 
   odometry_reading get_odometry() override {
     check_time();
-    if (every_scan_) return odometry_of_delivered_scan();
+    queue_.callAvailable(ros::WallDuration(0));
+    if (stamp_matched()) return odometry_of_delivered_scan();
     // The reading of the newest scan's cycle, unread; when this cycle's has been read, the next
     // cycle's (a step is asked for); when it is still on its way, no step.
     wait([&] { return odom_seq_ != odom_read_ && in_cycle(odom_stamp_); }, "odometry",
@@ -207,6 +215,7 @@ public:
     odom_read_ = odom_seq_;
     odometry_reading r{unread_rot_, unread_trans_ * 100};
     unread_rot_ = unread_trans_ = 0;
+    odom_queue_.clear(); // all of it is in this reading
     line_odom_rot_ += r.rotation;
     line_odom_trans_ += r.transl;
     return r;
@@ -227,7 +236,8 @@ public:
 
   void get_image(std::span<double, image_pixels> pixels) override {
     check_time();
-    if (every_scan_) {
+    queue_.callAvailable(ros::WallDuration(0));
+    if (stamp_matched()) {
       image_of_delivered_scan(pixels);
       return;
     }
@@ -315,6 +325,20 @@ public:
     }
     --presses_pending_;
     horn_unanswered_ = false;
+    ++presses_taken_;
+    if (simulator_present()) {
+      // The program's time is the press's: the scans after it are the next cycles' (in one
+      // process, GETSONAR after the press returns the scan before it when it is unread).
+      wait([&] { return static_cast<long>(press_stamps_.size()) >= presses_taken_; },
+           "simulator's report of the button press", topic(report_sub_), false);
+      const auto& press = press_stamps_[static_cast<std::size_t>(presses_taken_ - 1)];
+      program_time_ = press.stamp;
+      // A press at a scan's time: that scan (sent right after it) is the one to read next.
+      if (press.at_scan) scan_due_ = press.stamp;
+      // A lock-stepped simulator stops at a press made before its next scan: the command that
+      // asked for the step is answered.
+      else step_outstanding_ = false;
+    }
     return true;
   }
 
@@ -538,7 +562,24 @@ private:
 
   // The scan whose cycle the other readings belong to: the newest received, or reading every
   // scan, the one delivered last.
-  ros::Time cycle_ref() const { return every_scan_ && scans_read_ > 0 ? now_stamp_ : scan_stamp_; }
+  ros::Time cycle_ref() const { return stamp_matched() && scans_read_ > 0 ? now_stamp_ : scan_stamp_; }
+
+  // A simulator is behind the topics when it reports (ces_sim_node's sim_report).
+  bool simulator_present() const { return !reports_.empty() || report_sub_.getNumPublishers() > 0; }
+
+  // Readings matched to the delivered scan by their stamps, from queues: reading a bag, and
+  // lock-stepped with a simulator (so that which messages have arrived does not matter). A live
+  // robot: the newest of each.
+  bool stamp_matched() const { return every_scan_ || simulator_present(); }
+
+  // Lock-stepped: the newest queued scan stamped at or before the program's time (the scan
+  // before a button press the program waited for), else the next one.
+  std::size_t scan_at_program_time() const {
+    std::size_t pick = 0;
+    for (std::size_t i = 0; i < scan_queue_.size(); ++i)
+      if (scan_queue_[i].stamp <= program_time_) pick = i;
+    return pick;
+  }
 
   bool in_cycle(const ros::Time& stamp) const {
     if (scan_seq_ == 0) return true;
@@ -601,7 +642,8 @@ private:
     }
     note_first_reading(m->header.stamp);
     pending_scan_cm_ = cm;
-    if (every_scan_) scan_queue_.push_back({m->header.stamp, cm});
+    scan_queue_.push_back({m->header.stamp, cm});
+    if (scan_queue_.size() > queue_cap()) scan_queue_.pop_front();
     scan_stamp_ = m->header.stamp;
     ++scan_seq_;
     step_outstanding_ = false;
@@ -627,9 +669,9 @@ private:
                      "ces ros: the odometry on %s jumped %.3f m / %.3f rad in one message; the "
                      "jump is not counted as motion\n",
                      odom_sub_.getTopic().c_str(), d.transl, d.rotation);
-      } else if (every_scan_) {
-        odom_queue_.push_back({m->header.stamp, d.rotation, d.transl});
       } else {
+        odom_queue_.push_back({m->header.stamp, d.rotation, d.transl});
+        if (odom_queue_.size() > queue_cap()) odom_queue_.pop_front();
         unread_rot_ += d.rotation;
         unread_trans_ += d.transl;
       }
@@ -649,10 +691,13 @@ private:
       return;
     }
     note_first_reading(m->header.stamp);
-    if (every_scan_) image_queue_.push_back({m->header.stamp, image_});
+    image_queue_.push_back({m->header.stamp, image_});
+    if (image_queue_.size() > queue_cap()) image_queue_.pop_front();
     image_stamp_ = m->header.stamp;
     ++image_seq_;
   }
+
+  std::size_t queue_cap() const { return every_scan_ ? 100000 : 1000; }
 
   void on_button(const rosmsg::ptr<rosmsg::Empty>&) {
     ++presses_pending_;
@@ -682,6 +727,12 @@ private:
   void on_report(const rosmsg::ptr<rosmsg::String>& m) {
     nlohmann::json j = nlohmann::json::parse(m->data.begin(), m->data.end(), nullptr, false);
     if (j.is_discarded() || !j.contains("stamp_sec") || !j.contains("report")) return;
+    if (j.contains("press_stamps") && j["press_stamps"].is_array()) {
+      press_stamps_.clear();
+      for (const auto& p : j["press_stamps"])
+        press_stamps_.push_back({ros::Time(p.at(0).get<std::uint32_t>(), p.at(1).get<std::uint32_t>()),
+                                 p.size() > 2 && p.at(2).get<bool>()});
+    }
     reports_.push_back(
         {ros::Time(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>()),
          std::move(j["report"])});
@@ -728,11 +779,13 @@ private:
   }
 
   // ---- scans, the trace and the report ----
-  void deliver_scan() {
+  // Delivers the queued scan at `index` (and drops the ones before it), or without an index the
+  // newest received.
+  void deliver_scan(std::optional<std::size_t> index) {
     ros::Time stamp = scan_stamp_;
-    if (every_scan_) {
-      stamp = scan_queue_.front().stamp;
-      pending_scan_cm_ = scan_queue_.front().cm;
+    if (index) {
+      stamp = scan_queue_[*index].stamp;
+      pending_scan_cm_ = scan_queue_[*index].cm;
     }
     const double t = (stamp - t0_).toSec();
     if (opt_.time_limit > 0 && t > opt_.time_limit + 1e-6) {
@@ -743,8 +796,10 @@ private:
     scan_cm_ = pending_scan_cm_;
     scan_read_ = scan_seq_;
     now_stamp_ = stamp;
-    if (every_scan_) {
-      scan_queue_.pop_front();
+    program_time_ = stamp;
+    if (!index) scan_queue_.clear();
+    if (index) {
+      scan_queue_.erase(scan_queue_.begin(), scan_queue_.begin() + static_cast<long>(*index) + 1);
       // Truths and labels older than this cycle's are no longer needed.
       const ros::Time keep = earlier(stamp, sync_tolerance_ + 1.0);
       while (truths_.size() > 1 && truths_[1].stamp <= keep) truths_.pop_front();
@@ -942,6 +997,14 @@ private:
 
   long presses_pending_ = 0, presses_ = 0, horns_ = 0, unattributed_ = 0;
   bool horn_unanswered_ = false;
+  long presses_taken_ = 0;               // presses GETBUTTON has returned
+  struct press_time {
+    ros::Time stamp;
+    bool at_scan; // made at a scan's time
+  };
+  std::vector<press_time> press_stamps_; // the simulator's: when each press was made
+  ros::Time scan_due_;                   // a scan stamped so is on its way (a press at its time)
+  ros::Time program_time_;               // the delivered scan's stamp, or a press's after it
   std::deque<stamped_pose> truths_;
   std::deque<stamped_label> labels_;
   std::deque<stamped_report> reports_;

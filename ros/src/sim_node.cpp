@@ -136,8 +136,9 @@ public:
           commands_.clear();
         }
         last_cmd_ = cmd;
-        step(cmd);
-        publish_cycle();
+        // A press before the scan ends the step where it happened (lock-stepped): the program
+        // takes it at that instant, and its next command applies from there, as in one process.
+        if (step(cmd) || !p_.lockstep) publish_cycle();
       }
     } catch (const time_up&) {
       // ~time is used up: the run ends as a program's does.
@@ -180,9 +181,13 @@ private:
 
   void publish_report(const ros::Time& stamp) {
     rosmsg::String rep;
-    const std::string text =
-        fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"report\": {}}}", stamp.sec,
-                    stamp.nsec, sim_.report_json());
+    std::string presses;
+    for (const auto& [t, at_scan] : press_stamps_)
+      presses += fmt::format("{}[{}, {}, {}]", presses.empty() ? "" : ", ", t.sec, t.nsec,
+                             at_scan ? "true" : "false");
+    const std::string text = fmt::format(
+        "{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"press_stamps\": [{}], \"report\": {}}}",
+        stamp.sec, stamp.nsec, presses, sim_.report_json());
     rep.data.assign(text.begin(), text.end());
     report_pub_.publish(rep);
   }
@@ -221,8 +226,9 @@ private:
   }
 
   // The command of one cycle, then simulated time to the next scan. After a honk, time goes
-  // tick by tick (GETBUTTON's poll) until the button is pressed, each press published.
-  void step(const rosmsg::Twist& cmd) {
+  // tick by tick (GETBUTTON's poll) until the button is pressed, each press published (with
+  // its time in the report). Returns false when a press came before the next scan's time.
+  bool step(const rosmsg::Twist& cmd) {
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));
     if (!std::isfinite(cmd.linear.x) || !std::isfinite(cmd.angular.z)) {
       std::fprintf(stderr,
@@ -239,10 +245,14 @@ private:
       const bool pressed = sim_.get_button();
       publish_clock(sim_.time());
       if (pressed) {
+        press_stamps_.push_back({stamp_of(sim_.time()), sim_.time() + tick / 2 >= next});
+        publish_report(stamp_of(sim_.time()));
         button_pub_.publish(rosmsg::Empty());
         awaiting_press_ = false;
+        if (sim_.time() + tick / 2 < next) return false;
       }
     }
+    return true;
   }
 
   void publish_cycle() {
@@ -330,6 +340,9 @@ private:
   std::deque<rosmsg::Twist> commands_;
   rosmsg::Twist last_cmd_;
   bool awaiting_press_ = false;
+  // When each button press was made, and whether at a scan's time (the scan is then published
+  // right after it), for the reports.
+  std::vector<std::pair<ros::Time, bool>> press_stamps_;
   long long cycle_ = 0;
   rosconv::planar_pose odom_pose_;
 };

@@ -3,7 +3,8 @@
 # stages of scripts/mail-demo.sh (1: the guided data run, mail --train, with the demo's route;
 # 2: mail_sensors on that run's labelled trace), then it runs 600 simulated seconds with
 # --robot ros against ces_sim_node (lock-stepped, another seed): no collision, deliveries made.
-# The same run in-process is printed beside it.
+# The run is made twice through ROS: the same run both times. The same run in-process is printed
+# beside it.
 #   mail.sh SIM_NODE MAIL MAIL_SENSORS OUT_DIR
 # CES_ROS_MAIL_TRAIN: seconds of the guided data run (default 7200, the demo's).
 source "$(dirname "$0")/ros_test_lib.sh"
@@ -22,14 +23,24 @@ echo "trained in-process in $((SECONDS - start)) s ($train s guided run, then ma
 timeout 120 "$mail" --time 600 --seed 202 --weights "$out/weights.json" --report "$out/sim.json" ||
   fail "the in-process run exited with $?"
 ros_start_master "$out"
-ros_bg "$out/node.log" "$node" _seed:=202
-node_pid=$ros_last_pid
-ros_wait_topic /sonar
-start=$SECONDS
-timeout 300 "$mail" --robot ros --time 600 --seed 202 --weights "$out/weights.json" \
-  --report "$out/ros.json" --trace "$out/ros.trace" || fail "mail --robot ros exited with $?"
-echo "600 simulated seconds through ROS in $((SECONDS - start)) s"
-ros_stop "$node_pid"
+for run in ros ros_again; do
+  ros_bg "$out/$run.node.log" "$node" "__name:=sim_$run" _seed:=202
+  node_pid=$ros_last_pid
+  ros_wait_topic /sonar
+  start=$SECONDS
+  timeout 300 "$mail" --robot ros --time 600 --seed 202 --weights "$out/weights.json" \
+    --report "$out/$run.json" || fail "mail --robot ros exited with $?"
+  echo "600 simulated seconds through ROS in $((SECONDS - start)) s"
+  ros_stop "$node_pid"
+done
+# Lock-stepped, a program that honks and waits for the button gives the same run every time.
+/usr/bin/python3 -c '
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+# "ros" counts messages, the last of which may or may not have arrived at the end
+diff = [k for k in a if k not in ("wall_seconds", "real_time_factor", "ros") and a[k] != b.get(k)]
+sys.exit(f"two runs through ROS differ in {diff}" if diff else 0)
+' "$out/ros.json" "$out/ros_again.json" || fail "the run through ROS is not reproducible"
 /usr/bin/python3 - "$out/sim.json" "$out/ros.json" <<'PY'
 import json, sys
 sim, ros = (json.load(open(p)) for p in sys.argv[1:3])
