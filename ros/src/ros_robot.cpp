@@ -5,10 +5,13 @@
 // touched concurrently (roscpp's threads only fill the queue).
 //
 // Stepping: the backend publishes `cmd_vel` exactly when it must wait for a reading the robot
-// has not produced yet and no such command is outstanding (one that no scan has answered yet).
-// A lock-stepped ces_sim_node advances one scan period for each command it receives, so the
-// program and the simulator take turns as they do in one process; a real robot's base simply
-// receives the program's command once per scan.
+// has not produced yet and no such command is outstanding (one that no scan, or lock-stepped no
+// button press, has answered yet). A lock-stepped ces_sim_node advances one scan period for
+// each command it receives (or to the tick of a button press), so the program and the simulator
+// take turns as they do in one process; a real robot's base simply receives the program's
+// command once per scan. ROS orders no message on one topic against another: with a simulator
+// behind the topics (its sim_report), readings are matched to the delivered scan by their
+// stamps, and honks and presses are settled through its reports before the next command.
 #include "convert.hpp"
 
 #include <ces/error.hpp>
@@ -170,7 +173,8 @@ public:
     queue_.callAvailable(ros::WallDuration(0));
     if (stamp_matched()) {
       auto ready = [&] {
-        return !scan_queue_.empty() && (scan_due_.isZero() || scan_queue_.back().stamp >= scan_due_);
+        return !scan_queue_.empty() &&
+               (scan_due_.isZero() || scan_queue_.back().stamp >= scan_due_);
       };
       if (!ready()) wait(ready, "sonar scan", topic(sonar_sub_), true);
       scan_due_ = ros::Time();
@@ -183,8 +187,9 @@ public:
     std::copy(scan_cm_.begin(), scan_cm_.end(), ranges_cm.begin());
   }
 
-  // Reading every scan: the increments stamped up to the delivered scan's cycle (once the
-  // cycle's reading has arrived); a second call in the same cycle reads nothing more.
+  // Matched by stamps (a bag, a lock-stepped simulator): the increments stamped up to the
+  // delivered scan's cycle (once the cycle's reading has arrived); a second call in the same
+  // cycle reads no motion.
   odometry_reading odometry_of_delivered_scan() {
     wait([&] { return odom_seq_ > 0 && in_cycle(odom_stamp_); }, "odometry", topic(odom_sub_),
          false,
@@ -221,7 +226,7 @@ public:
     return r;
   }
 
-  // Reading every scan: the newest image stamped in the delivered scan's cycle or before it.
+  // Matched by stamps: the newest image stamped in the delivered scan's cycle or before it.
   void image_of_delivered_scan(std::span<double, image_pixels> pixels) {
     wait([&] { return image_seq_ > 0 && in_cycle(image_stamp_); }, "camera image",
          topic(image_sub_), false,
@@ -274,7 +279,8 @@ public:
     queue_.callAvailable(ros::WallDuration(0));
     if (report_sub_.getNumPublishers() > 0 || !reports_.empty())
       wait([&] { return simulator_horns() >= horns_; }, "simulator's report of the honk",
-           topic(report_sub_), false, [&] {
+           topic(report_sub_), false,
+           [&] {
              return fmt::format("the simulator's report on {} counts {} honks of our {}",
                                 topic(report_sub_), simulator_horns(), horns_);
            });
@@ -337,7 +343,8 @@ public:
       if (press.at_scan) scan_due_ = press.stamp;
       // A lock-stepped simulator stops at a press made before its next scan: the command that
       // asked for the step is answered.
-      else step_outstanding_ = false;
+      else
+        step_outstanding_ = false;
     }
     return true;
   }
@@ -562,7 +569,9 @@ private:
 
   // The scan whose cycle the other readings belong to: the newest received, or reading every
   // scan, the one delivered last.
-  ros::Time cycle_ref() const { return stamp_matched() && scans_read_ > 0 ? now_stamp_ : scan_stamp_; }
+  ros::Time cycle_ref() const {
+    return stamp_matched() && scans_read_ > 0 ? now_stamp_ : scan_stamp_;
+  }
 
   // A simulator is behind the topics when it reports (ces_sim_node's sim_report).
   bool simulator_present() const { return !reports_.empty() || report_sub_.getNumPublishers() > 0; }
@@ -730,8 +739,9 @@ private:
     if (j.contains("press_stamps") && j["press_stamps"].is_array()) {
       press_stamps_.clear();
       for (const auto& p : j["press_stamps"])
-        press_stamps_.push_back({ros::Time(p.at(0).get<std::uint32_t>(), p.at(1).get<std::uint32_t>()),
-                                 p.size() > 2 && p.at(2).get<bool>()});
+        press_stamps_.push_back(
+            {ros::Time(p.at(0).get<std::uint32_t>(), p.at(1).get<std::uint32_t>()),
+             p.size() > 2 && p.at(2).get<bool>()});
     }
     reports_.push_back(
         {ros::Time(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>()),
@@ -997,7 +1007,7 @@ private:
 
   long presses_pending_ = 0, presses_ = 0, horns_ = 0, unattributed_ = 0;
   bool horn_unanswered_ = false;
-  long presses_taken_ = 0;               // presses GETBUTTON has returned
+  long presses_taken_ = 0; // presses GETBUTTON has returned
   struct press_time {
     ros::Time stamp;
     bool at_scan; // made at a scan's time
