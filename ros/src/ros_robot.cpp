@@ -541,7 +541,9 @@ private:
         }
       }
       const double limit = have_t0_ ? timeout_ : startup_timeout_;
-      if (!stopped && waited >= stop_after_) {
+      // A lock-stepped simulator's robot does not move while the program waits (and a stop
+      // would be a step): it is not stopped.
+      if (!stopped && waited >= stop_after_ && !simulator_present()) {
         stop_robot();
         stopped = true;
         ++stops_;

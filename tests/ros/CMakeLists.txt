@@ -40,13 +40,13 @@ add_test(NAME "ros: spin and drive_straight through ces_sim_node give their in-p
                  $<TARGET_FILE:ces_spin> $<TARGET_FILE:ces_drive_straight>
                  ${CMAKE_CURRENT_BINARY_DIR}/lockstep 300)
 set_tests_properties("ros: spin and drive_straight through ces_sim_node give their in-process reports"
-                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+                     PROPERTIES TIMEOUT 300)
 
 add_test(NAME "ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_FILE:ces_ros_fault_robot>
                  $<TARGET_FILE:ces_ros_learner> ${CMAKE_CURRENT_BINARY_DIR}/faults)
 set_tests_properties("ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
-                     PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+                     PROPERTIES TIMEOUT 300)
 
 if(TARGET mail AND TARGET mail_sensors)
   add_dependencies(mail ces_ros)
@@ -55,12 +55,12 @@ if(TARGET mail AND TARGET mail_sensors)
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors>
                    ${PROJECT_SOURCE_DIR}/ros/ces-bag-train ${CMAKE_CURRENT_BINARY_DIR}/bag 120)
   set_tests_properties("ros: a guided run recorded with rosbag trains the mail robot from the bag alone"
-                       PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+                       PROPERTIES TIMEOUT 400)
   add_test(NAME "ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mail.sh $<TARGET_FILE:ces_sim_node>
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors> ${CMAKE_CURRENT_BINARY_DIR}/mail)
   set_tests_properties("ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
-                       PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+                       PROPERTIES TIMEOUT 600)
 endif()
 
 # A program that does not use ROS links nothing of it: no ROS or Boost library among its needs.
