@@ -42,10 +42,10 @@ add_test(NAME "ros: spin and drive_straight through ces_sim_node give their in-p
 set_tests_properties("ros: spin and drive_straight through ces_sim_node give their in-process reports"
                      PROPERTIES TIMEOUT 300)
 
-add_test(NAME "ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
+add_test(NAME "ros: no master, a silent topic, a short scan, jumping odometry, a stale image; remapped topics"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults.sh $<TARGET_FILE:ces_ros_fault_robot>
                  $<TARGET_FILE:ces_ros_learner> ${CMAKE_CURRENT_BINARY_DIR}/faults)
-set_tests_properties("ros: no master, a silent topic, a short scan, jumping odometry, a stale image"
+set_tests_properties("ros: no master, a silent topic, a short scan, jumping odometry, a stale image; remapped topics"
                      PROPERTIES TIMEOUT 300)
 
 if(TARGET mail AND TARGET mail_sensors)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The ROS backend's reactions to a robot that fails (docs/ros.md, "Faults"): each is a clear
 # error or a documented reaction, the robot is stopped, and the weights, the report and the
-# trace are still written.
+# trace are still written. Then a run with the topics renamed by remapping.
 #   faults.sh FAULT_ROBOT LEARNER OUT_DIR
 source "$(dirname "$0")/ros_test_lib.sh"
 robot=$1 learner=$2 out=$3
@@ -82,3 +82,18 @@ expect_written stale_image.weights.json stale_image.report.json stale_image.trac
 /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['ros']['stops_while_waiting']==1, r['ros']" \
   "$out/stale_image.report.json" || fail "stale_image: the stop is not in the report"
 echo "stale image: $(grep -o 'error: .*' "$out/stale_image.log" | cut -c1-120)"
+
+# 6. Topics renamed by remapping, on both sides: the run is the same as with the default names.
+ros_bg "$out/remap.robot.log" "$robot" __name:=robot_remap _fault:=none sonar:=/b21/sonar_ring \
+  odom:=/b21/odom cmd_vel:=/b21/cmd_vel
+remap_pid=$ros_last_pid
+ros_wait_topic /b21/sonar_ring
+run remapped 0 "$learner" --robot ros --train --time 5 --ros-arg sonar:=/b21/sonar_ring \
+  --ros-arg odom:=/b21/odom --ros-arg cmd_vel:=/b21/cmd_vel
+ros_stop "$remap_pid"
+/usr/bin/python3 -c "
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r['ros']['scans_read'] == 11 and r['sim_seconds'] == 5, r
+print('remapped topics: /b21/sonar_ring, /b21/odom, /b21/cmd_vel:', r['ros']['scans_read'], 'scans read')
+" "$out/remapped.report.json" || fail "remapped topics"
