@@ -60,6 +60,7 @@ add_test(NAME "package: consumer builds and runs"
                  --build-generator ${CMAKE_GENERATOR}
                  --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/installed
                                  -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+                                 -DCES_EXPECT_ROS=$<TARGET_EXISTS:ces_ros>
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 
@@ -74,6 +75,9 @@ endforeach()
 if(TARGET cesc)
   add_subdirectory(programs)
 endif()
+
+# The ROS backend (docs/ros.md): conversions everywhere, the ROS runs when ROS is installed.
+add_subdirectory(ros)
 
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")
