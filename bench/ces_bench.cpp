@@ -508,7 +508,7 @@ void fa_eval_train_baseline(benchmark::State& s) { fa_gesture_baseline<true>(s);
 void fa_eval_ces(benchmark::State& s) { fa_gesture_ces<false>(s); }
 void fa_eval_baseline(benchmark::State& s) { fa_gesture_baseline<false>(s); }
 
-// ---- one iteration of the mail robot's loop (examples/mail.ces, localisation + navigation) ----
+// ---- one iteration of the mail robot loop of examples/table1.ces (localisation, navigation) ----
 // Fixed synthetic sensor data (no simulator); evaluation mode; N = 1000 samples.
 constexpr double kXHome = 200.0, kYHome = 500.0, kXGoal = 300.0, kYGoal = 3000.0;
 constexpr double kMaxRot = 0.5, kMaxTrans = 30.0, kRotation = 0.02, kTransl = 1.0;
@@ -518,9 +518,9 @@ void synthetic_scan(double (&scan)[24]) {
   for (int k = 0; k < 24; ++k) scan[k] = 180.0 + 150.0 * std::sin(0.5 * k + 0.3); // some >= 300
 }
 
-// The CES side: the statements of examples/mail.ces lines 41-78 and 111-136 as cesc emits them
-// (build/examples/mail.ces-gen/mail.cpp), with the robot's constants and sensors replaced by
-// the fixed values above.
+// The CES side: the localisation and navigation statements of examples/table1.ces as cesc
+// emits them (build/examples/table1.ces-gen/table1.cpp), with the robot's constants and sensors
+// replaced by the fixed values above.
 struct mail_ces_state {
   ces::fa<std::vector<double>, ces::prob<double>> netSonar{ces::fa_name{"netSonar"},
                                                            ces::twoLayerNeuronet, 5};

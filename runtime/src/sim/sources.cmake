@@ -1,4 +1,4 @@
-# The robot interface and the 24-sonar corridor simulator (issue 5), part of ces_runtime.
+# The robot interface and the 24-sonar corridor simulator, part of ces_runtime.
 # Included by runtime/CMakeLists.txt.
 find_package(nlohmann_json 3.10 REQUIRED)
 
