@@ -142,6 +142,11 @@ void mergeDiagnostics(const std::vector<RawDiag>& raw, State& state, bool ran, S
     std::size_t origin = npos;
     if (r.inMain) {
       origin = gen.toOrigin(r.gen);
+      // Text cesc inserted has no origin of its own: such a diagnostic (an unclosed
+      // `#include <...` reaching the end of the file, say) is reported at the nearest .ces
+      // position before it, so every error keeps a file:line:col.
+      for (std::size_t g = r.gen; origin == npos && g > 0 && g <= gen.text.size();)
+        origin = gen.toOrigin(--g);
       if (r.severity != Severity::Note) {
         const bool boolConversion = r.message.find("to 'bool'") != std::string::npos;
         if ((boolConversion && contains(state.conditionRanges, r.gen)) ||
