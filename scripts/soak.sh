@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Soak run of the mail robot (docs/reliability.md): examples/mail.ces for 8 simulated
-# hours, guided through deliveries (CES_GUIDE=1) so that every part of its loop runs while the
+# Soak run of the mail robot (docs/reliability.md): the paper's program, examples/table1.ces,
+# for 8 simulated hours, guided through deliveries (CES_GUIDE=1) so that every part of its loop runs while the
 # robot moves, with weights from a short training run. The report gives, at each simulated hour,
 # the process's peak resident memory and the heap bytes in use. Memory must not grow with the
 # simulated time: the heap in use at the last hour within 5% of the first hour's (a leak of even
@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 out=${2:-out/soak}
 hours=${3:-8}
-mail="$build/examples/mail"
+mail="$build/examples/table1"
 mkdir -p "$out"
 rm -f "$out/weights.json"
 "$mail" --train --time 600 --seed 31 --weights "$out/weights.json" --report "$out/train.json"

@@ -41,7 +41,7 @@ if(TARGET mail)
                      -DSENSORS=$<TARGET_FILE:mail_sensors> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/mail_sensors.cmake)
   endif()
-  # The soak run (issue #8): 8 simulated hours, about a minute and a half on the CI machine.
+  # The soak run: the paper's program for 8 simulated hours, about a minute and a half.
   add_test(NAME "robot program: 8 simulated hours, no memory growth, every figure finite"
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${PROJECT_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/soak 8)
