@@ -44,9 +44,11 @@ target_compile_definitions(cesc_lib PRIVATE
 # The shared libclang-cpp and libLLVM link in seconds; the static component libraries do not.
 target_link_libraries(cesc_lib PUBLIC clang-cpp LLVM)
 
-add_executable(cesc tools/cesc.cpp)
+add_executable(cesc tools/cesc.cpp $<TARGET_OBJECTS:ces_atomic_file>)
 add_executable(ces::cesc ALIAS cesc)
 target_link_libraries(cesc PRIVATE cesc_lib CLI11::CLI11)
+# The output file is written with the runtime's atomic-write helper (runtime/src/atomic_file.hpp).
+target_include_directories(cesc PRIVATE $<TARGET_PROPERTY:ces_atomic_file,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(cesc PRIVATE -Wall -Wextra)
 # The installed cesc finds libclang-cpp and libLLVM where it was linked against them.
 set_target_properties(cesc PROPERTIES EXPORT_NAME cesc INSTALL_RPATH_USE_LINK_PATH TRUE)

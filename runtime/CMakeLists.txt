@@ -1,7 +1,16 @@
 # ces::runtime — the CES runtime library. Public headers in include/ces (no Eigen in them);
 # Eigen and the heavy numerics are compiled into the library.
+# Atomic file writes, shared with cesc (its output file): the one implementation of
+# write-temporary-then-rename in the project.
+add_library(ces_atomic_file OBJECT src/atomic_file.cpp)
+set_target_properties(ces_atomic_file PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_features(ces_atomic_file PUBLIC cxx_std_20)
+target_include_directories(ces_atomic_file PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(ces_atomic_file PRIVATE -Wall -Wextra)
+
 add_library(ces_runtime
-  src/atomic_file.cpp
+  $<TARGET_OBJECTS:ces_atomic_file>
   src/config.cpp
   src/density.cpp
   src/engine.cpp

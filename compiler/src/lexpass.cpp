@@ -333,7 +333,7 @@ LexResult lexPass(std::string_view text) {
   return r;
 }
 
-LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
+LexEdits makeLexEdits(const SourceText& src, const LexResult& lex, const std::string& userMain) {
   LexEdits le;
   // A body's braces may be the digraphs <% and %>: the edits then cover the whole token and
   // write the brace as cesc's text.
@@ -383,7 +383,7 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex) {
     Edit e;
     e.begin = lex.main.nameOffset;
     e.end = lex.main.nameOffset + 4;
-    e.pieces.push_back(synth(std::string(lex.main.needsReturnType ? "int " : "") + kUserMain,
+    e.pieces.push_back(synth(std::string(lex.main.needsReturnType ? "int " : "") + userMain,
                              lex.main.nameOffset));
     le.edits.push_back(std::move(e));
     if (lex.main.hasBody) {

@@ -30,8 +30,8 @@ std::string prelude(const std::string& name) {
          "using namespace ces;\n";
 }
 
-std::string epilogue(const LexResult& lex) {
-  if (!lex.main.found) return {};
+std::string epilogue(const LexResult& lex, const Options& opt) {
+  if (!lex.main.found || !opt.entry.empty()) return {};
   return std::string("\n// cesc: the runtime wraps main and parses the common flags (spec section 6).\n"
                      "int main(int argc, char** argv) { return ::ces::run_program(argc, argv, ") +
          kUserMain + "); }\n";
@@ -67,12 +67,12 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     res.diagnostics.push_back(makeDiagnostic(src, m.offset, m.severity, m.message));
   if (!lex.ok()) return res;
 
-  LexEdits le = makeLexEdits(src, lex);
+  LexEdits le = makeLexEdits(src, lex, opt.entry.empty() ? std::string(kUserMain) : opt.entry);
   EmitOptions eo;
   eo.lineDirectives = opt.lineDirectives;
   eo.lineFileName = displayName;
   eo.prelude = prelude(displayName);
-  eo.epilogue = epilogue(lex);
+  eo.epilogue = epilogue(lex, opt);
   Emitted first = emit(src, le.edits, eo);
   if (!opt.semantic) {
     res.ok = true;

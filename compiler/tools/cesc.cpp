@@ -7,9 +7,13 @@
 // it is either complete or absent.
 #include <cesc/cesc.hpp>
 
+#include "atomic_file.hpp"
+#include <ces/error.hpp>
+
 #include <CLI/CLI.hpp>
 #include <llvm/Support/FileSystem.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,8 +21,6 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -28,36 +30,11 @@ int fail(const std::string& msg) {
   return 1;
 }
 
-// Writes `text` to a temporary file beside `path` (PATH.cesc-XXXXXX, mode 0644) and renames it
-// over `path`: a reader sees the old file or the complete new one.
-bool writeAtomically(const std::string& path, const std::string& text, std::string& err) {
-  std::string tmpl = path + ".cesc-XXXXXX";
-  std::vector<char> name(tmpl.begin(), tmpl.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) {
-    err = "cannot write '" + path + "': " + std::strerror(errno);
-    return false;
-  }
-  const std::string tmp(name.data());
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      err = "cannot write '" + path + "': " + std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  ::fchmod(fd, 0644);
-  if (::close(fd) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    err = "cannot write '" + path + "': " + std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return false;
-  }
+// A C++ identifier: what --entry names.
+bool isIdentifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (char c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
   return true;
 }
 
@@ -87,6 +64,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-line-directives", noLines, "do not emit #line directives");
   app.add_flag("--lex-only", lexOnly,
                "only the lexer pass: translate problocks and main, no type checks, no lifting");
+  app.add_option("--entry", opt.entry,
+                 "name the program's main NAME and emit no main(), for a host that runs it");
   app.add_option("--runtime-include", opt.runtimeInclude, "directory holding ces/ces.hpp");
   app.add_option("--resource-dir", opt.resourceDir, "Clang's resource directory");
   std::vector<std::string> reversed(ours.rbegin(), ours.rend());
@@ -101,6 +80,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return fail(std::string(e.what()) + " (see cesc --help)");
   }
+  if (!opt.entry.empty() && (!isIdentifier(opt.entry) || opt.entry == "main"))
+    return fail("--entry '" + opt.entry + "': not an identifier other than main");
   opt.lineDirectives = !noLines;
   opt.semantic = !lexOnly;
   opt.extraArgs = extra;
@@ -129,7 +110,11 @@ int main(int argc, char** argv) {
     std::cout.flush();
     return std::cout ? 0 : fail("cannot write to standard output");
   }
-  std::string err;
-  if (!writeAtomically(output, r.output, err)) return fail(err);
+  try {
+    ces::detail::atomic_write_file(output, "cannot write '" + output + "'", "translation",
+                                   r.output);
+  } catch (const ces::error& e) {
+    return fail(e.what());
+  }
   return 0;
 }

@@ -1,6 +1,7 @@
 # cesc's golden-file translation tests: NAME.ces with NAME.expect (the generated C++) and/or
 # NAME.cerr (cesc's standard error). One CTest test per case; every NAME.expect is also compiled
-# against ces::runtime, and run when NAME.stdout gives its expected output.
+# against ces::runtime (with NAME.host.cpp when there is one: the main() of a case translated
+# with --entry), and run when NAME.stdout gives its expected output.
 #   cmake --build build --target update-translate-tests   regenerates NAME.expect / NAME.cerr.
 file(GLOB _cases RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.ces")
 list(SORT _cases)
@@ -20,6 +21,9 @@ foreach(_case IN LISTS _cases)
     # The golden C++ must compile (and link) against the runtime.
     configure_file(${_name}.expect ${CMAKE_CURRENT_BINARY_DIR}/golden/${_name}.cpp COPYONLY)
     add_executable(translate_${_name} ${CMAKE_CURRENT_BINARY_DIR}/golden/${_name}.cpp)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_name}.host.cpp")
+      target_sources(translate_${_name} PRIVATE ${_name}.host.cpp)
+    endif()
     target_include_directories(translate_${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(translate_${_name} PRIVATE ces::runtime)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_name}.stdout")

@@ -16,10 +16,15 @@ function(expect_failure what pattern)
 endfunction()
 expect_failure("missing input" "cannot read 'no_such_file.ces': No such file or directory"
                no_such_file.ces -o "${OUT_DIR}/x.cpp")
-expect_failure("unwritable output" "cannot write '/nonexistent-dir/x.cpp': No such file or directory"
+expect_failure("unwritable output"
+               "cannot write '/nonexistent-dir/x.cpp': cannot create '/nonexistent-dir/[^']*' \\(No such file or directory\\)"
                paper_problock.ces -o /nonexistent-dir/x.cpp)
 expect_failure("bad flag" "The following argument was not expected: --bogus \\(see cesc --help\\)"
                --bogus paper_problock.ces)
+expect_failure("--entry not an identifier" "--entry 'a-b': not an identifier other than main"
+               paper_problock.ces --entry a-b -o "${OUT_DIR}/x.cpp")
+expect_failure("--entry main" "--entry 'main': not an identifier other than main"
+               paper_problock.ces --entry main -o "${OUT_DIR}/x.cpp")
 expect_failure("no input" "input is required \\(see cesc --help\\)")
 expect_failure("bad compiler argument after --" "unsupported option '--bogus-clang-flag'"
                paper_problock.ces -o "${OUT_DIR}/x.cpp" -- --bogus-clang-flag)

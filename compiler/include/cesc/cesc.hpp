@@ -153,6 +153,9 @@ struct Emitted {
 
 Emitted emit(const SourceText& src, const std::vector<Edit>& edits, const EmitOptions& opt);
 
+// The name the user's main is given by default.
+inline constexpr const char* kUserMain = "ces_user_main";
+
 // The edits of the lexer pass: problock headers and ends, the renamed main. `headerEdit[i]` is
 // the index in the result of problock i's header edit (its end edit follows it).
 struct LexEdits {
@@ -170,14 +173,17 @@ struct LexEdits {
   std::vector<HeaderPieces> pieces;
   std::vector<std::size_t> endEdit;        // per problock: the edit of its '}'
 };
-LexEdits makeLexEdits(const SourceText& src, const LexResult& lex);
-
-// The name the user's main is given.
-inline constexpr const char* kUserMain = "ces_user_main";
+// `userMain` is the name the program's main is given (kUserMain unless Options::entry says).
+LexEdits makeLexEdits(const SourceText& src, const LexResult& lex,
+                      const std::string& userMain = kUserMain);
 
 // ---- translation ----
 struct Options {
   bool lineDirectives = true;
+  // Empty: main becomes kUserMain and a real main calling ces::run_program is emitted. A name:
+  // main becomes that function and no main is emitted, so a host (a test, a benchmark, a robot
+  // framework) links the program in and runs it itself. Must be an identifier other than main.
+  std::string entry;
   bool semantic = true;                 // false: lexer pass only (no lifting, no type checks)
   std::vector<std::string> extraArgs;   // compiler arguments after `--`
   std::string runtimeInclude;           // empty: found automatically
