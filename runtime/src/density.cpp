@@ -54,7 +54,7 @@ double weighted_quantile(std::vector<std::pair<double, double>>& vw, double targ
 
 // A non-negative position as an index: through a signed conversion, one instruction, where a
 // conversion to size_t is a compare, a branch and two conversions on x86-64 without AVX-512
-// (it was a sixth of the quartiles' time).
+// (docs/performance.md has what it costs).
 inline std::size_t index_of(double pos) { return static_cast<std::size_t>(static_cast<std::int64_t>(pos)); }
 // And back, for the same reason (a size_t to double is a test and a branch more).
 inline double position_of(std::size_t b) { return static_cast<double>(static_cast<std::int64_t>(b)); }
@@ -79,8 +79,8 @@ inline double position_of(std::size_t b) { return static_cast<double>(static_cas
 
 // y[a] += c * x[a] for a in [0, m), two lanes at a time by GCC's vector extension (at -O2 GCC 12
 // vectorises no loop of unknown length): the same product and sum per element as a scalar loop,
-// in the same order for each y[a], so the same bits. It was the constructor's dearest loop at
-// N = 1000 (the mail robot's), where the grid's convolution costs as much as the samples.
+// in the same order for each y[a], so the same bits. At N = 1000 (the mail robot's) the grid's
+// convolution costs as much as the samples.
 void add_scaled(double* y, const double* x, double c, std::size_t m) {
   using lanes = double __attribute__((vector_size(16)));
   const lanes cc = {c, c};
@@ -318,9 +318,8 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
     g = max_grid;
     delta_ = (hi_ - lo_) / static_cast<double>(g - 1);
   }
-  // Positions on the grid by a multiplication everywhere (a division per sample was a tenth of
-  // multiply's time at N = 10^4); every position is computed by this same expression, so the
-  // cells stay consistent.
+  // Positions on the grid by a multiplication everywhere (a division per sample costs more); every
+  // position is computed by this same expression, so the cells stay consistent.
   inv_delta_ = 1.0 / delta_;
   grid_.assign(g, 0.0); // sized first: cell_of() reads it
   std::vector<double> bins(g, 0.0);

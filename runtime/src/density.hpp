@@ -7,7 +7,7 @@
 // (far tails, gaps between clusters) it is evaluated exactly, in log space, from the nearest
 // 32 kernel centres, so log densities never underflow to -inf: Bayes updates of poorly
 // overlapping distributions stay well defined.
-// Nothing is sorted up front (a sort made the estimate O(N log N) and was most of multiply's
+// Nothing is sorted up front (a sort would make the estimate O(N log N), and dominate multiply's
 // time): the quartiles come from a histogram and a selection in the one bin that holds each; the
 // exact window of a point below or above every sample (most tail queries) is the 32 smallest or
 // 16 largest samples, collected from the same histogram; a point in a gap between samples finds

@@ -189,7 +189,7 @@ TEST_CASE("a problock where main's body should be is not taken for main's body")
   REQUIRE(r.ok());
   REQUIRE(r.main.found);
   CHECK_FALSE(r.main.hasBody);
-  // so no `return 0;` is inserted (before the fix it went to the start of the file)
+  // so no `return 0;` is inserted anywhere (in particular not at the start of the file)
   const std::string out = lexOnly(t);
   CHECK(out.find("return 0;") == std::string::npos);
   CHECK(out.rfind("int ces_user_main() ::ces::problock(", 0) == 0);

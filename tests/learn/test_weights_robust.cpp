@@ -1,4 +1,4 @@
-// Weight files against damage, exhaustively (issue #8, docs/reliability.md): the file truncated at
+// Weight files against damage, exhaustively (docs/reliability.md): the file truncated at
 // every byte, every bit of it flipped one at a time, files that are not weight files at all, and
 // a file written by another program. Each load is either refused -- a ces::error naming the file,
 // the file's bytes unchanged and no parameter changed -- or, where the damage left a document

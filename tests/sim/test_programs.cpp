@@ -1,4 +1,4 @@
-// Programs written only from spec §6 run on the default simulator (issue 5's "done when").
+// Programs written only from spec §6 run on the default simulator.
 #include "programs.hpp"
 #include "support.hpp"
 

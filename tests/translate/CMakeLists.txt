@@ -26,6 +26,9 @@ foreach(_case IN LISTS _cases)
     endif()
     target_include_directories(translate_${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(translate_${_name} PRIVATE ces::runtime)
+    # A golden is compiled to show that it compiles and to run its few lines: unoptimised and
+    # without debug information it builds in a third of the time.
+    target_compile_options(translate_${_name} PRIVATE -O0 -g0)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_name}.stdout")
       add_test(NAME "translate: ${_name} runs"
                COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:translate_${_name}>

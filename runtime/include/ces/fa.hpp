@@ -36,8 +36,8 @@
 namespace ces {
 
 // Odd, so that the middle of the output range is a bin's centre: a target there (the mail robot's
-// corridor at alpha = pi/2) is drawn without bias, where with 32 bins it sat on an edge and every
-// draw from the bin below averaged half a bin (0.049 rad) low (docs/learning.md).
+// corridor at alpha = pi/2) is drawn without bias; on a bin edge, every draw from the bin below
+// would average half a bin low (docs/learning.md).
 inline constexpr std::size_t fa_histogram_bins = 33;
 
 struct fa_name {
