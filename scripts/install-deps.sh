@@ -4,7 +4,7 @@
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(
-  cmake ninja-build g++ git
+  cmake ninja-build g++ git clang-format-14   # clang-format: the formatting gate (scripts/check-format.sh)
   clang-14 libclang-14-dev llvm-14-dev      # cesc: Clang 14 libtooling
   libclang-rt-14-dev                        # libFuzzer and sanitizer runtimes (fuzz, asan presets)
   libeigen3-dev libfmt-dev                  # runtime

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Installs what CES needs (Debian 12, as root), builds everything and runs the whole test suite;
+# Installs what CES needs (Debian 12, as root), checks the formatting (scripts/check-format.sh),
+# builds everything and runs the whole test suite;
 # then the AddressSanitizer + UBSan build of the suite and bounded fuzz runs of cesc
 # (docs/reliability.md says what each part covers and how to run it on its own).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 step() { printf '== %s (at %dm%02ds)\n' "$1" $((SECONDS / 60)) $((SECONDS % 60)); }
+step "formatting (.clang-format)"
+bash scripts/check-format.sh
 step "build and test (preset default)"
 cmake --preset default
 cmake --build --preset default --parallel 2

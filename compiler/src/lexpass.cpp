@@ -216,12 +216,11 @@ private:
       error(toks_[at].offset, "expected ',' or ';' after '" + std::string(toks_[at - 1].text) +
                                   "' in " + what + "; only variable names can be listed");
     };
-    // inputs
-    if (j < toks_.size() && toks_[j].is(clang::tok::semi)) {
-      ++j;
-    } else {
+    // Names separated by commas up to `end` (consumed); the other list's end there is `misplaced`.
+    auto nameList = [&](std::vector<HeaderName>& list, const char* role, clang::tok::TokenKind end,
+                        clang::tok::TokenKind other, const std::string& misplaced) {
       for (;;) {
-        if (!name(info.inputs, "inputs")) return false;
+        if (!name(list, role)) return false;
         if (j >= toks_.size()) {
           error(offsetOf(j), "unexpected end of file in " + what);
           return false;
@@ -230,46 +229,33 @@ private:
           ++j;
           continue;
         }
-        if (toks_[j].is(clang::tok::semi)) {
+        if (toks_[j].is(end)) {
           ++j;
-          break;
+          return true;
         }
-        if (toks_[j].is(clang::tok::r_paren)) {
-          error(toks_[j].offset, what + " needs ';' between its inputs and its outputs: " +
-                                     info.keyword + " (inputs; outputs)");
+        if (toks_[j].is(other)) {
+          error(toks_[j].offset, misplaced);
           return false;
         }
         notAName(j);
         return false;
       }
-    }
+    };
+    const std::string form = info.keyword + " (inputs; outputs)";
+    // inputs (none: the header starts with ';')
+    if (j < toks_.size() && toks_[j].is(clang::tok::semi))
+      ++j;
+    else if (!nameList(info.inputs, "inputs", clang::tok::semi, clang::tok::r_paren,
+                       what + " needs ';' between its inputs and its outputs: " + form))
+      return false;
     // outputs
     if (j < toks_.size() && toks_[j].is(clang::tok::r_paren)) {
       error(toks_[j].offset, "a " + info.keyword + " needs at least one output variable after ';'");
       return false;
     }
-    for (;;) {
-      if (!name(info.outputs, "outputs")) return false;
-      if (j >= toks_.size()) {
-        error(offsetOf(j), "unexpected end of file in " + what);
-        return false;
-      }
-      if (toks_[j].is(clang::tok::comma)) {
-        ++j;
-        continue;
-      }
-      if (toks_[j].is(clang::tok::r_paren)) {
-        ++j;
-        break;
-      }
-      if (toks_[j].is(clang::tok::semi)) {
-        error(toks_[j].offset, what + " has more than one ';': " + info.keyword +
-                                   " (inputs; outputs)");
-        return false;
-      }
-      notAName(j);
+    if (!nameList(info.outputs, "outputs", clang::tok::r_paren, clang::tok::semi,
+                  what + " has more than one ';': " + form))
       return false;
-    }
     if (j >= toks_.size() || !toks_[j].is(clang::tok::l_brace)) {
       error(offsetOf(j), "expected '{' after " + what + ", found " + describe(j));
       return false;

@@ -2,8 +2,9 @@
 //
 // They are system headers (-isystem), but GCC's middle-end warnings (-Wnonnull on
 // LazyOffsetPtr::get, inlined from CXXRecordDecl::bases()) are issued at the header's lines
-// after inlining regardless; the pragma keeps them out of the build so that only our own
-// warnings show.
+// after inlining regardless; the pragma keeps them out of a build without the precompiled header,
+// and compiler/CMakeLists.txt turns -Wnonnull off for cesc_lib, whose precompiled header
+// (this file) GCC builds without the pragma's effect.
 #pragma once
 
 #if defined(__GNUC__) && !defined(__clang__)
