@@ -311,6 +311,8 @@ public:
   const std::vector<T>& values() const { return values_; }
   // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
   const std::vector<double>& weights() const { return weights_; }
+  // The weights as the sample loops take them: nullptr when all are equal.
+  const double* weights_or_null() const { return weights_.empty() ? nullptr : weights_.data(); }
   double weight(std::size_t i) const {
     return weights_.empty() ? 1.0 / static_cast<double>(values_.size()) : weights_[i];
   }
