@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -43,62 +44,72 @@ void atomic_sink::flush() {
   buf_.clear();
 }
 
-void atomic_write_file(const std::string& path, const std::string& doing,
-                       const std::string& temp_kind,
-                       const std::function<void(atomic_sink&)>& produce) {
+atomic_file::atomic_file(const std::string& path, std::string doing, std::string temp_kind)
+    : path_(path), doing_(std::move(doing)), temp_kind_(std::move(temp_kind)) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
+  dir_ = dir.string();
   const std::string base = target.filename().string();
-  if (base.empty() || base == "." || base == "..") throw error(doing + ": not a file name");
+  if (base.empty() || base == "." || base == "..") throw error(doing_ + ": not a file name");
 
   static std::atomic<unsigned> counter{0};
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 1000 && fd < 0; ++attempt) {
-    tmp = (dir /
-           ("." + base + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
-              .string();
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  for (int attempt = 0; attempt < 1000 && fd_ < 0; ++attempt) {
+    tmp_ = (dir /
+            ("." + base + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
+               .string();
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     const int e = errno;
-    if (fd < 0 && e != EEXIST)
-      throw error(doing + ": cannot create '" + tmp + "' (" + errno_text(e) + ")");
+    if (fd_ < 0 && e != EEXIST)
+      throw error(doing_ + ": cannot create '" + tmp_ + "' (" + errno_text(e) + ")");
   }
-  if (fd < 0) throw error(doing + ": no free temporary file name");
+  if (fd_ < 0) throw error(doing_ + ": no free temporary file name");
 
-  try {
-    // Keep the permissions of the file being replaced.
-    struct stat st;
-    if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode))
-      (void)::fchmod(fd, st.st_mode & 07777);
-    atomic_sink sink(fd, tmp, temp_kind);
-    produce(sink);
-    sink.flush();
-    if (::fsync(fd) != 0) {
-      const int e = errno;
-      throw error(doing + ": fsync of '" + tmp + "' failed (" + errno_text(e) + ")");
-    }
-    const int c = ::close(fd);
-    const int ce = errno;
-    fd = -1;
-    if (c != 0) throw error(doing + ": closing '" + tmp + "' failed (" + errno_text(ce) + ")");
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-      const int e = errno;
-      throw error(doing + ": rename from '" + tmp + "' failed (" + errno_text(e) + ")");
-    }
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
+  // Keep the permissions of the file being replaced.
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+    (void)::fchmod(fd_, st.st_mode & 07777);
+  sink_ = std::make_unique<atomic_sink>(fd_, tmp_, temp_kind_);
+}
+
+atomic_file::~atomic_file() {
+  if (committed_) return;
+  if (fd_ >= 0) ::close(fd_);
+  ::unlink(tmp_.c_str());
+}
+
+void atomic_file::commit() {
+  if (committed_) throw error(doing_ + ": the file is already in place");
+  sink_->flush();
+  if (::fsync(fd_) != 0) {
+    const int e = errno;
+    throw error(doing_ + ": fsync of '" + tmp_ + "' failed (" + errno_text(e) + ")");
   }
+  const int c = ::close(fd_);
+  const int ce = errno;
+  fd_ = -1;
+  if (c != 0) throw error(doing_ + ": closing '" + tmp_ + "' failed (" + errno_text(ce) + ")");
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    throw error(doing_ + ": rename from '" + tmp_ + "' failed (" + errno_text(e) + ")");
+  }
+  committed_ = true;
   // Make the rename itself durable. Some file systems refuse fsync on a directory; the file is
   // complete and in place either way, so that is not an error.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     (void)::fsync(dfd);
     ::close(dfd);
   }
+}
+
+void atomic_write_file(const std::string& path, const std::string& doing,
+                       const std::string& temp_kind,
+                       const std::function<void(atomic_sink&)>& produce) {
+  atomic_file file(path, doing, temp_kind);
+  produce(file.sink());
+  file.commit();
 }
 
 void atomic_write_file(const std::string& path, const std::string& doing,

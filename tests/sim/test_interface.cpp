@@ -291,7 +291,7 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   CHECK(j["position_rmse_m"].get<double>() == Approx(0.1));
   // No temporary files are left beside the outputs.
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(report).parent_path()))
-    CHECK(e.path().string().find(".tmp.") == std::string::npos);
+    CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   std::istringstream lines(read_text(trace));
   std::string line;
   int n = 0;
@@ -308,6 +308,44 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
     ++n;
   }
   CHECK(n == 61); // scans at t = 0, 0.5, ..., 30
+}
+
+TEST_CASE("interface: the trace appears only when the run finishes and an unwritable one fails at once") {
+  namespace fs = std::filesystem;
+  const fs::path dir = temp_path("trace_atomic");
+  fs::create_directories(dir);
+  const fs::path trace = dir / "run.jsonl";
+  std::ofstream(trace) << "the previous run's trace\n";
+  auto leftovers = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path() != trace;
+    return n;
+  };
+  ces::sim_options o = quiet_options(5);
+  o.trace_path = trace.string();
+  {
+    ces::simulator sim(ces::default_world(), o);
+    sim.advance(2);
+    CHECK(read_text(trace.string()) == "the previous run's trace\n"); // the old file, untouched
+    CHECK(leftovers() == 1);                                           // the temporary beside it
+  } // dropped without finish(): the temporary goes, the old trace stays
+  CHECK(read_text(trace.string()) == "the previous run's trace\n");
+  CHECK(leftovers() == 0);
+  {
+    ces::simulator sim(ces::default_world(), o);
+    sim.advance(2);
+    sim.finish();
+  }
+  CHECK(leftovers() == 0);
+  std::istringstream lines(read_text(trace.string()));
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) CHECK(nlohmann::json::parse(line)["scan"].get<int>() == n++);
+  CHECK(n == 5); // scans at t = 0, 0.5, ..., 2
+  o.trace_path = (dir / "no-such-dir" / "run.jsonl").string();
+  CHECK_THROWS_WITH(ces::simulator(ces::default_world(), o),
+                    Catch::Contains("cannot write the trace file '" + o.trace_path + "'") &&
+                        Catch::Contains("No such file or directory"));
 }
 
 TEST_CASE("interface: the same seed gives the same run and the program's random stream is untouched") {

@@ -268,7 +268,9 @@ std::string finish_run();
 // finish_run(), so the trace of a failed run is kept.
 int run_robot_program(const std::function<int()>& f);
 
-// Writes `text` to `path` atomically (a temporary file in the same folder, then rename).
+// Writes `text` to `path` atomically: a temporary file in the same folder, fsynced and renamed
+// over `path` (the runtime's one atomic-write helper); on failure ces::error "cannot write
+// 'PATH': what failed", and `path` is as it was.
 void write_file_atomically(const std::string& path, std::string_view text);
 
 } // namespace ces

@@ -17,7 +17,8 @@
 #include <map>
 #include <optional>
 #include <string>
-#include <unistd.h>
+
+#include "../atomic_file.hpp"
 
 namespace ces {
 
@@ -320,20 +321,7 @@ int run_robot_program(const std::function<int()>& f) {
 }
 
 void write_file_atomically(const std::string& path, std::string_view text) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw error(fmt::format("cannot write '{}'", tmp));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !flushed || !closed) {
-    std::remove(tmp.c_str());
-    throw error(fmt::format("cannot write '{}'", path));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw error(fmt::format("cannot rename '{}' to '{}'", tmp, path));
-  }
+  detail::atomic_write_file(path, fmt::format("cannot write '{}'", path), "file", text);
 }
 
 } // namespace ces

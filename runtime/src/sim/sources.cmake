@@ -11,8 +11,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_ces_sim_world
 
 target_sources(ces_runtime PRIVATE
   "${CMAKE_CURRENT_LIST_DIR}/camera.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/geometry_and_sonar.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/guided_operator.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/motion_and_odometry.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/people_and_dispatcher.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/process_memory.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/robot.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/simulator.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/trace_and_report.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/world.cpp"
   "${CMAKE_CURRENT_BINARY_DIR}/ces_sim_default_world.cpp")
 # nlohmann_json is header-only and used only inside the library: not in the installed interface.
