@@ -31,6 +31,8 @@ target_include_directories(ces_ros_fault_robot PRIVATE ${PROJECT_SOURCE_DIR}/ros
                            $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(ces_ros_fault_robot PRIVATE PkgConfig::CES_ROSCPP fmt::fmt)
 add_ces_executable(ces_ros_learner ros_learner.ces)
+# Its GETTARGET names are Table 1's, bound by the examples' teacher (table1_teacher.hpp).
+target_include_directories(ces_ros_learner PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 # The program needs libces_ros.so at run time only: it is built before the tests run.
 add_dependencies(ces_spin ces_ros)
 add_dependencies(ces_ros_learner ces_ros)

@@ -3,6 +3,8 @@
 
 #include <ces/robot.hpp>
 
+#include "table1_teacher.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -61,6 +63,7 @@ int spin_main() {
 }
 
 int oracle_mail_main() {
+  bind_table1_targets();
   last_log() = {};
   double scan[24], image[300];
   struct {

@@ -1,6 +1,7 @@
 // The robot interface: the capital names, GETTARGET's bindings, estimates, time, the report
 // and the trace, determinism.
 #include "support.hpp"
+#include "table1_teacher.hpp"
 
 #include <ces/program.hpp>
 
@@ -47,6 +48,12 @@ TEST_CASE("interface: GETTARGET binds by the variable's name") {
   sim.set_pose({1.25, 7.5, 2.0});
   double xTarget = 0, yTarget = 0, thetaTarget = 0, alphaTarget = 0;
   int targetLeft = 7, targetRight = 7;
+  // The runtime binds no names of its own: with the table emptied, Table 1's names are unbound.
+  for (const auto& [name, channel] : ces::target_bindings()) ces::unbind_target(name);
+  CHECK(ces::target_bindings().empty());
+  CHECK_THROWS_WITH(GETTARGET(&xTarget),
+                    Catch::Contains("'xTarget'") && Catch::Contains("(bound: none;"));
+  bind_table1_targets(); // the program binds them
   GETTARGET(&xTarget);
   GETTARGET(&yTarget);
   GETTARGET(&thetaTarget);
@@ -139,6 +146,7 @@ TEST_CASE("interface: HORN brings a person who presses the button and GETBUTTON 
 }
 
 TEST_CASE("interface: when the simulated time is used up every robot call throws ces::time_up") {
+  bind_table1_targets();
   install(quiet_options(2.0));
   double scan[24];
   int scans = 0;
@@ -168,6 +176,7 @@ TEST_CASE("interface: a program that never reads a sensor still sees time pass")
 }
 
 TEST_CASE("interface: estimates reach the report through record_train and record_estimate") {
+  bind_table1_targets();
   ces::simulator& sim = install();
   sim.set_pose({1.2, 7.5, 1.5});
   double xTarget, yTarget, alphaTarget;
@@ -195,6 +204,7 @@ TEST_CASE("interface: estimates reach the report through record_train and record
 }
 
 TEST_CASE("interface: distributions reduce to the channel's natural point estimate") {
+  bind_table1_targets();
   // alpha's samples straddle the wrap-around: the circular mean (period pi) is near 0, not pi/2.
   const double alpha[] = {0.05, 0.1, M_PI - 0.05, M_PI - 0.1};
   CHECK(std::remainder(ces::point_estimate(ces::target_channel::alpha, alpha, {}), M_PI) == Approx(0).margin(1e-12));
@@ -228,6 +238,7 @@ TEST_CASE("interface: distributions reduce to the channel's natural point estima
 }
 
 TEST_CASE("interface: gesture errors are counted per image with a person") {
+  bind_table1_targets();
   ces::sim_options o = quiet_options();
   o.dispatcher = true;
   ces::simulator& sim = install(o);
@@ -254,6 +265,7 @@ TEST_CASE("interface: gesture errors are counted per image with a person") {
 }
 
 TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line per scan") {
+  bind_table1_targets();
   const std::string report = temp_path("keys_report.json"), trace = temp_path("keys_trace.jsonl");
   ces::sim_options o = quiet_options(30);
   o.report_path = report;

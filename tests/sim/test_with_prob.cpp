@@ -3,6 +3,7 @@
 #include <ces/robot.hpp>
 
 #include "support.hpp"
+#include "table1_teacher.hpp"
 
 #include <vector>
 
@@ -27,6 +28,7 @@ TEST_CASE("interface: Table 1's robot calls with prob<> values") {
   transVel = MAXTRANSVEL;
   rotVel = 0.0;
   int cycles = 0;
+  bind_table1_targets();
   ces::bind_target("yTargetPlain", ces::target_channel::y);
   try {
     for (;;) {

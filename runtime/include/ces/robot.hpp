@@ -153,12 +153,9 @@ robot_choice& default_robot_choice();
 
 // ---- GETTARGET's binding table: variable name -> ground-truth channel ----
 //
-// Default bindings (Table 1's names and a few more):
-//   alphaTarget -> alpha          thetaTarget -> theta
-//   xTarget     -> x              yTarget     -> y
-//   targetLeft  -> gesture_left   targetRight -> gesture_right
-//   gestureTarget -> gesture
-// A binding made here replaces one of the same name; bindings are process-wide.
+// The table starts empty: a program binds the names of the variables it passes to GETTARGET
+// (e.g. ces::bind_target("myX", ces::target_channel::x)) before its first GETTARGET. A binding
+// made here replaces one of the same name; bindings are process-wide.
 void bind_target(std::string name, target_channel c);
 void unbind_target(std::string_view name);
 // The channel bound to `name`; throws ces::error naming it (and listing the bound names) when
@@ -166,7 +163,7 @@ void unbind_target(std::string_view name);
 target_channel bound_channel(std::string_view name);
 // The bound names, sorted, with their channels.
 std::vector<std::pair<std::string, target_channel>> target_bindings();
-// Turns GETTARGET's stringified argument ("&alphaTarget", "& (xTarget)") into a name.
+// Turns GETTARGET's stringified argument ("&myX", "& (myX)") into a name.
 std::string target_name_from_expression(std::string_view expression);
 // GETTARGET(&v) without the macro: the current value of the channel bound to `name`.
 double get_target_value(std::string_view name);
@@ -190,7 +187,7 @@ void get_target(T& v, const char* expression) {
 //
 // record_estimate(name, estimate): the program's current point estimate of a ground truth.
 //   `name` is a channel name ("x", "y", "theta", "alpha", "gesture_left", "gesture_right",
-//   "gesture") or a bound target name ("xTarget"); the truth is the channel's value now. Units
+//   "gesture") or a bound target name; the truth is the channel's value now. Units
 //   are the channel's (cm, rad; for gesture_left/right the probability that the arm is raised,
 //   an error when it is on the wrong side of 0.5).
 // record_train(estimate, target): what .train() calls (spec §5: "records the error of x

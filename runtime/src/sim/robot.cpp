@@ -31,16 +31,9 @@ std::unique_ptr<robot>& robot_slot() {
   return r;
 }
 
+// GETTARGET's binding table: empty until the program binds its names (bind_target).
 std::map<std::string, target_channel, std::less<>>& bindings() {
-  static std::map<std::string, target_channel, std::less<>> b = {
-      {"alphaTarget", target_channel::alpha},
-      {"thetaTarget", target_channel::theta},
-      {"xTarget", target_channel::x},
-      {"yTarget", target_channel::y},
-      {"targetLeft", target_channel::gesture_left},
-      {"targetRight", target_channel::gesture_right},
-      {"gestureTarget", target_channel::gesture},
-  };
+  static std::map<std::string, target_channel, std::less<>> b;
   return b;
 }
 
@@ -78,7 +71,7 @@ std::string bound_names_list() {
     if (!s.empty()) s += ", ";
     s += name;
   }
-  return s;
+  return s.empty() ? "none" : s;
 }
 
 // The truth of channel c now, or nothing when the run is over.
