@@ -322,7 +322,7 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   CHECK(n == 61); // scans at t = 0, 0.5, ..., 30
 }
 
-TEST_CASE("interface: the trace appears only when the run finishes and an unwritable one fails at once") {
+TEST_CASE("interface: the trace is put in place at the end and an unwritable one fails at once") {
   namespace fs = std::filesystem;
   const fs::path dir = temp_path("trace_atomic");
   fs::create_directories(dir);
@@ -339,7 +339,7 @@ TEST_CASE("interface: the trace appears only when the run finishes and an unwrit
     ces::simulator sim(ces::default_world(), o);
     sim.advance(2);
     CHECK(read_text(trace.string()) == "the previous run's trace\n"); // the old file, untouched
-    CHECK(leftovers() == 1);                                           // the temporary beside it
+    CHECK(leftovers() == 1);                                          // the temporary beside it
   } // dropped without finish(): the temporary goes, the old trace stays
   CHECK(read_text(trace.string()) == "the previous run's trace\n");
   CHECK(leftovers() == 0);
