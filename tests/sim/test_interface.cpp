@@ -1,6 +1,7 @@
 // The robot interface: the capital names, GETTARGET's bindings, estimates, time, the report
 // and the trace, determinism.
 #include "support.hpp"
+#include "table1_teacher.hpp"
 
 #include <ces/program.hpp>
 
@@ -47,6 +48,12 @@ TEST_CASE("interface: GETTARGET binds by the variable's name") {
   sim.set_pose({1.25, 7.5, 2.0});
   double xTarget = 0, yTarget = 0, thetaTarget = 0, alphaTarget = 0;
   int targetLeft = 7, targetRight = 7;
+  // The runtime binds no names of its own: with the table emptied, Table 1's names are unbound.
+  for (const auto& [name, channel] : ces::target_bindings()) ces::unbind_target(name);
+  CHECK(ces::target_bindings().empty());
+  CHECK_THROWS_WITH(GETTARGET(&xTarget),
+                    Catch::Contains("'xTarget'") && Catch::Contains("(bound: none;"));
+  bind_table1_targets(); // the program binds them
   GETTARGET(&xTarget);
   GETTARGET(&yTarget);
   GETTARGET(&thetaTarget);
@@ -139,6 +146,7 @@ TEST_CASE("interface: HORN brings a person who presses the button and GETBUTTON 
 }
 
 TEST_CASE("interface: when the simulated time is used up every robot call throws ces::time_up") {
+  bind_table1_targets();
   install(quiet_options(2.0));
   double scan[24];
   int scans = 0;
@@ -168,6 +176,7 @@ TEST_CASE("interface: a program that never reads a sensor still sees time pass")
 }
 
 TEST_CASE("interface: estimates reach the report through record_train and record_estimate") {
+  bind_table1_targets();
   ces::simulator& sim = install();
   sim.set_pose({1.2, 7.5, 1.5});
   double xTarget, yTarget, alphaTarget;
@@ -195,6 +204,7 @@ TEST_CASE("interface: estimates reach the report through record_train and record
 }
 
 TEST_CASE("interface: distributions reduce to the channel's natural point estimate") {
+  bind_table1_targets();
   // alpha's samples straddle the wrap-around: the circular mean (period pi) is near 0, not pi/2.
   const double alpha[] = {0.05, 0.1, M_PI - 0.05, M_PI - 0.1};
   CHECK(std::remainder(ces::point_estimate(ces::target_channel::alpha, alpha, {}), M_PI) == Approx(0).margin(1e-12));
@@ -228,6 +238,7 @@ TEST_CASE("interface: distributions reduce to the channel's natural point estima
 }
 
 TEST_CASE("interface: gesture errors are counted per image with a person") {
+  bind_table1_targets();
   ces::sim_options o = quiet_options();
   o.dispatcher = true;
   ces::simulator& sim = install(o);
@@ -254,6 +265,7 @@ TEST_CASE("interface: gesture errors are counted per image with a person") {
 }
 
 TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line per scan") {
+  bind_table1_targets();
   const std::string report = temp_path("keys_report.json"), trace = temp_path("keys_trace.jsonl");
   ces::sim_options o = quiet_options(30);
   o.report_path = report;
@@ -291,7 +303,7 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   CHECK(j["position_rmse_m"].get<double>() == Approx(0.1));
   // No temporary files are left beside the outputs.
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(report).parent_path()))
-    CHECK(e.path().string().find(".tmp.") == std::string::npos);
+    CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   std::istringstream lines(read_text(trace));
   std::string line;
   int n = 0;
@@ -308,6 +320,44 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
     ++n;
   }
   CHECK(n == 61); // scans at t = 0, 0.5, ..., 30
+}
+
+TEST_CASE("interface: the trace is put in place at the end and an unwritable one fails at once") {
+  namespace fs = std::filesystem;
+  const fs::path dir = temp_path("trace_atomic");
+  fs::create_directories(dir);
+  const fs::path trace = dir / "run.jsonl";
+  std::ofstream(trace) << "the previous run's trace\n";
+  auto leftovers = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path() != trace;
+    return n;
+  };
+  ces::sim_options o = quiet_options(5);
+  o.trace_path = trace.string();
+  {
+    ces::simulator sim(ces::default_world(), o);
+    sim.advance(2);
+    CHECK(read_text(trace.string()) == "the previous run's trace\n"); // the old file, untouched
+    CHECK(leftovers() == 1);                                          // the temporary beside it
+  } // dropped without finish(): the temporary goes, the old trace stays
+  CHECK(read_text(trace.string()) == "the previous run's trace\n");
+  CHECK(leftovers() == 0);
+  {
+    ces::simulator sim(ces::default_world(), o);
+    sim.advance(2);
+    sim.finish();
+  }
+  CHECK(leftovers() == 0);
+  std::istringstream lines(read_text(trace.string()));
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) CHECK(nlohmann::json::parse(line)["scan"].get<int>() == n++);
+  CHECK(n == 5); // scans at t = 0, 0.5, ..., 2
+  o.trace_path = (dir / "no-such-dir" / "run.jsonl").string();
+  CHECK_THROWS_WITH(ces::simulator(ces::default_world(), o),
+                    Catch::Contains("cannot write the trace file '" + o.trace_path + "'") &&
+                        Catch::Contains("No such file or directory"));
 }
 
 TEST_CASE("interface: the same seed gives the same run and the program's random stream is untouched") {

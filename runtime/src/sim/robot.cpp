@@ -17,7 +17,8 @@
 #include <map>
 #include <optional>
 #include <string>
-#include <unistd.h>
+
+#include "../atomic_file.hpp"
 
 namespace ces {
 
@@ -30,16 +31,9 @@ std::unique_ptr<robot>& robot_slot() {
   return r;
 }
 
+// GETTARGET's binding table: empty until the program binds its names (bind_target).
 std::map<std::string, target_channel, std::less<>>& bindings() {
-  static std::map<std::string, target_channel, std::less<>> b = {
-      {"alphaTarget", target_channel::alpha},
-      {"thetaTarget", target_channel::theta},
-      {"xTarget", target_channel::x},
-      {"yTarget", target_channel::y},
-      {"targetLeft", target_channel::gesture_left},
-      {"targetRight", target_channel::gesture_right},
-      {"gestureTarget", target_channel::gesture},
-  };
+  static std::map<std::string, target_channel, std::less<>> b;
   return b;
 }
 
@@ -77,7 +71,7 @@ std::string bound_names_list() {
     if (!s.empty()) s += ", ";
     s += name;
   }
-  return s;
+  return s.empty() ? "none" : s;
 }
 
 // The truth of channel c now, or nothing when the run is over.
@@ -320,20 +314,7 @@ int run_robot_program(const std::function<int()>& f) {
 }
 
 void write_file_atomically(const std::string& path, std::string_view text) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw error(fmt::format("cannot write '{}'", tmp));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !flushed || !closed) {
-    std::remove(tmp.c_str());
-    throw error(fmt::format("cannot write '{}'", path));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw error(fmt::format("cannot rename '{}' to '{}'", tmp, path));
-  }
+  detail::atomic_write_file(path, fmt::format("cannot write '{}'", path), "file", text);
 }
 
 } // namespace ces
