@@ -28,39 +28,28 @@ void note_scan(const double (&scan)[24]) {
   }
   if (near_wall >= 2) ++l.scans_with_near_wall;
 }
+
+// The robot at one fixed velocity, reading every sensor the log counts.
+int drive_at(double trans, double rot) {
+  last_log() = {};
+  double scan[24];
+  struct {
+    double rotation, transl;
+  } odometryData;
+  SETVEL(trans, rot);
+  for (;;) {
+    GETSONAR(scan);
+    note_scan(scan);
+    GETODOM(&odometryData);
+    last_log().transl_total += odometryData.transl;
+    last_log().rotation_total += odometryData.rotation;
+  }
+}
 } // namespace
 
-int drive_straight_main() {
-  last_log() = {};
-  double scan[24];
-  struct {
-    double rotation, transl;
-  } odometryData;
-  SETVEL(MAXTRANSVEL, 0);
-  for (;;) {
-    GETSONAR(scan);
-    note_scan(scan);
-    GETODOM(&odometryData);
-    last_log().transl_total += odometryData.transl;
-    last_log().rotation_total += odometryData.rotation;
-  }
-}
+int drive_straight_main() { return drive_at(MAXTRANSVEL, 0); }
 
-int spin_main() {
-  last_log() = {};
-  double scan[24];
-  struct {
-    double rotation, transl;
-  } odometryData;
-  SETVEL(0, MAXROTVEL);
-  for (;;) {
-    GETSONAR(scan);
-    note_scan(scan);
-    GETODOM(&odometryData);
-    last_log().transl_total += odometryData.transl;
-    last_log().rotation_total += odometryData.rotation;
-  }
-}
+int spin_main() { return drive_at(0, MAXROTVEL); }
 
 int oracle_mail_main() {
   bind_table1_targets();
