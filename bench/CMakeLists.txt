@@ -1,9 +1,18 @@
-# ces_bench: every benchmark pair <case>_ces / <case>_baseline in one binary and one run, so the
-# ratios compare like with like. Run: build/bench/ces_bench  (see docs/performance.md).
+# ces_bench: every benchmark pair <case>_ces / <case>_baseline (or _peer) in one binary and one
+# run, so the ratios compare like with like. Run: build/bench/ces_bench  (see docs/performance.md).
 find_package(benchmark REQUIRED)
 add_executable(ces_bench ces_bench.cpp)
 target_link_libraries(ces_bench PRIVATE ces::runtime benchmark::benchmark)
 target_compile_options(ces_bench PRIVATE -O3)
+
+# The particle-filter peer (pf_peer.cpp: CES beside Orocos BFL), when BFL is installed.
+find_package(OrocosBFL)
+if(OrocosBFL_FOUND)
+  target_sources(ces_bench PRIVATE pf_peer.cpp)
+  target_link_libraries(ces_bench PRIVATE OrocosBFL::bfl)
+else()
+  message(STATUS "Orocos BFL not found (liborocos-bfl-dev): ces_bench without the pf*_peer pairs")
+endif()
 
 # The mail robot's probes, built on request only (experiments/README.md).
 add_subdirectory(experiments)

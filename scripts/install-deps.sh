@@ -9,6 +9,7 @@ packages=(
   libclang-rt-14-dev                        # libFuzzer and sanitizer runtimes (fuzz, asan presets)
   libeigen3-dev libfmt-dev                  # runtime
   catch2 libbenchmark-dev                   # tests and benchmarks
+  liborocos-bfl-dev                         # the particle-filter peer (bench/pf_peer.cpp, tests/peer)
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
   # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
