@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Every performance figure of docs/performance.md in one run: the C++ benchmark (each CES case
-# beside its hand-written twin) and the numpy peer, then one table of ratios.
+# beside its hand-written twin, and the particle filter beside Orocos BFL's when ces_bench was
+# built with BFL) and the numpy peer, then one table of ratios (ces/baseline, ces/peer,
+# ces/numpy).
 #
 #   bench/run-all.sh [build-dir] [repetitions]       (defaults: build, 3)
 #

@@ -5,7 +5,8 @@ Usage:
   build/bench/ces_bench --benchmark_format=json | scripts/bench-ratios.py
   scripts/bench-ratios.py ces.json numpy.json        (any number of JSON files)
 
-Pairs: <case>_ces with <case>_baseline (the hand-written C++) and with <case>_numpy
+Pairs: <case>_ces with <case>_baseline (the hand-written C++), with <case>_peer (the same work
+with a robotics library: bench/pf_peer.cpp, Orocos BFL) and with <case>_numpy
 (bench/numpy_peer.py), each optionally with the same /argument suffix. With
 --benchmark_repetitions the median of the repetitions is used (Google Benchmark's "median"
 aggregate when present, else the median of the iteration rows). Also prints the growth exponent
@@ -52,7 +53,8 @@ def main():
     streams = [open(p) for p in sys.argv[1:]] or [sys.stdin]
     times = load(streams)
 
-    head = f"{'case':<28} {'ces':>13} {'baseline':>13} {'numpy':>13} {'ces/base':>9} {'ces/numpy':>9}"
+    head = (f"{'case':<28} {'ces':>13} {'baseline':>13} {'peer':>13} {'numpy':>13} "
+            f"{'ces/base':>9} {'ces/peer':>9} {'ces/numpy':>9}")
     print(head)
     print("-" * len(head))
     for name in sorted(times):
@@ -63,13 +65,16 @@ def main():
         suffix = "/" + arg if arg else ""
         t = times[name]
         base = times.get(stem + "_baseline" + suffix)
-        peer = times.get(stem + "_numpy" + suffix)
-        if base is None and peer is None:
+        peer = times.get(stem + "_peer" + suffix)
+        numpy = times.get(stem + "_numpy" + suffix)
+        if base is None and peer is None and numpy is None:
             continue
-        r1 = f"{seconds(t) / seconds(base):.2f}" if base else ""
-        r2 = f"{seconds(t) / seconds(peer):.2f}" if peer else ""
+
+        def ratio(other):
+            return f"{seconds(t) / seconds(other):.2f}" if other else ""
+
         print(f"{stem + suffix:<28} {fmt_time(t):>13} {fmt_time(base):>13} {fmt_time(peer):>13} "
-              f"{r1:>9} {r2:>9}")
+              f"{fmt_time(numpy):>13} {ratio(base):>9} {ratio(peer):>9} {ratio(numpy):>9}")
 
     # Growth: time ~ N^k between the smallest and the largest N of cases run at several N.
     growth = {}
