@@ -173,7 +173,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
     if (weights_from_logs(w, &ess) && ess >= config().multiply_min_ess * static_cast<double>(n)) {
       scores_ptr scores;
       if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
-      return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores), ess);
+      return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess);
     }
     return grid_product(x, y, log_density_of(x), log_density_of(y));
   }
@@ -198,7 +198,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (ok) {
     scores_ptr scores;
     if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values(), &k));
-    return resample_if_degenerate(std::vector<double>(x.values()), std::move(w), std::move(scores), ess);
+    return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess);
   }
   // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
   return grid_product(x, y, log_density_of(x), [&k](double v) { return k.log_density(v); });
@@ -213,7 +213,7 @@ prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
   const auto lqy = log_density_of(y);
   std::vector<double> w;
   if (reweight(x, y, lqy, w))
-    return resample_if_degenerate(std::vector<vec>(x.values()), std::move(w), decay_scores(x.scores()));
+    return resample_if_degenerate(x.values(), std::move(w), decay_scores(x.scores()));
   // Poor overlap: a balanced mixture of both sample sets (multiple importance sampling with the
   // balance heuristic). A pooled point v from either set has weight
   //   u(v) * qx(v) qy(v) / (qx(v)/2 + qy(v)/2),  u = its own set's weight / 2.

@@ -54,8 +54,10 @@ std::vector<double> empirical_mass_at(const prob<T>& other, const std::vector<T>
 
 // Resample a sampled value whose effective sample size has dropped too far (scores follow).
 // ess: the weights' effective sample size when the caller has it already (negative: compute it).
+// values are the reweighted operand's own: copied only when they are kept as they are, so a
+// resampled result copies each chosen value once (for vector<double> an allocation per sample).
 template <class T>
-prob<T> resample_if_degenerate(std::vector<T> values, std::vector<double> weights,
+prob<T> resample_if_degenerate(const std::vector<T>& values, std::vector<double> weights,
                                scores_ptr scores = {}, double ess = -1.0) {
   const std::size_t n = values.size();
   if (!weights.empty() && ess < 0.0) ess = effective_sample_size(weights, n);
@@ -66,7 +68,8 @@ prob<T> resample_if_degenerate(std::vector<T> values, std::vector<double> weight
     for (auto i : idx) out.push_back(values[i]);
     return prob<T>::from_checked_samples(std::move(out), {}, {}, gather_scores(scores, idx));
   }
-  return prob<T>::from_checked_samples(std::move(values), std::move(weights), {}, std::move(scores));
+  return prob<T>::from_checked_samples(std::vector<T>(values), std::move(weights), {},
+                                       std::move(scores));
 }
 
 // Scores of atoms kept from `base`, each also taking the score of the matching atom of an exact
@@ -106,8 +109,7 @@ prob<T> multiply_by_mass(const prob<T>& x, const prob<T>& y) {
     if (base.scores() || other.scores()) scores = matched_atom_scores(base, kept, other);
     return prob<T>::from_weighted_atoms(std::move(v), std::move(p), std::move(scores));
   }
-  return resample_if_degenerate(std::vector<T>(base.values()), std::move(w),
-                                decay_scores(base.scores()));
+  return resample_if_degenerate(base.values(), std::move(w), decay_scores(base.scores()));
 }
 } // namespace detail
 
