@@ -44,7 +44,7 @@ namespace ces::pf {
 
 struct scenario1d {
   double u = 0.5;                           // control: displacement per step
-  double q = 0.01, r = 0.04;                // motion and measurement noise variances
+  double q = 0.01, r = 0.1;                 // motion and measurement noise variances
   double prior_mean = 0.0, prior_var = 0.1; // the filters' prior
   std::vector<double> truth, z;             // truth[k] after step k's motion; z[k] its reading
 };
@@ -66,8 +66,8 @@ using pose = std::array<double, 3>; // x, y, theta
 
 struct scenario2d {
   double v = 0.5, omega = 0.1;            // control: forward step and turn per step
-  double q_xy = 0.0004, q_theta = 0.0025; // motion noise variances
-  double r_xy = 0.04, r_theta = 0.01;     // measurement noise variances
+  double q_xy = 0.0025, q_theta = 0.0025; // motion noise variances
+  double r_xy = 0.09, r_theta = 0.04;     // measurement noise variances
   double p_xy = 0.02, p_theta = 0.01;     // prior variances (mean 0)
   std::vector<pose> truth, z;
 };
@@ -179,6 +179,8 @@ public:
         pose_.size(), [&](std::size_t i) { return pose_.values()[i][d]; },
         [&](std::size_t i) { return pose_.weight(i); });
   }
+
+  const prob<std::vector<double>>& state() const { return pose_; }
 
 private:
   const scenario2d& s_;

@@ -6,10 +6,9 @@
 // Standard errors: a particle filter's estimate of a posterior mean has variance c * sd^2 / N,
 // sd the posterior's spread, where c >= 1 grows with the weight variance and the resampling
 // steps behind it (for N i.i.d. draws c = 1; for the spread, c * sd^2 / (2N)). c depends on the
-// filter and the scenario, not on N; the values below are the largest mean squared z-scores of
-// 60 seeded scenarios of each kind at N = 10^3 and 10^4 (docs/performance.md, "The particle-
-// filter peer"), rounded up. CES_TEST_SEED re-runs the test under other seeds (the scenario, the
-// CES engine, and an offset into BFL's own generator, which cannot be reseeded).
+// filter and the scenario, not on N; the values below are measured (docs/performance.md, "The
+// particle-filter peer") and rounded up. CES_TEST_SEED re-runs the test under other seeds (the
+// scenario, the CES engine, and an offset into BFL's own generator, which cannot be reseeded).
 #include "pf_filters.hpp"
 
 #include <catch2/catch.hpp>
@@ -24,14 +23,15 @@ constexpr std::size_t particles = 20000;
 constexpr std::size_t steps = 20;
 constexpr double z_bound = 5.0;
 
-// Variance inflations c (header comment), measured.
-// Measured (60 scenarios at N = 10^3 and at 10^4): 1-D means 3.24 / 2.12 (CES), 2.40 / 3.19
-// (BFL), spreads at most 1.95; 2-D means 10.4 / 16.9 (CES; 27.7 in 60 other scenarios at 10^4),
-// 15.6 / 15.5 (BFL), spreads at most 8.6. The CES pose filter's larger c comes from multiply's
-// poor-overlap fallback (docs/performance.md).
+// Variance inflations c (header comment). Measured over 60 seeded scenarios at N = 10^3 and at
+// 10^4 (mean squared z-scores; the 2-D ones from pairs of filters of one kind): 1-D means 2.2-3.2,
+// spreads at most 1.9; 2-D pose means 8.2-12.4, spreads at most 6.9, alike for CES and BFL. The
+// 2-D means are heavy-tailed: single scenarios reach z^2 = 392 (N = 10^4) and, with
+// CES_TEST_SEED=19 here, 812 against a mean of 8-16, for BFL against BFL as for CES against BFL;
+// their bound is set from those (z_bound^2 * (c_ces_2d + c_bfl_2d) / 2 = 1000).
 constexpr double c_ces_1d = 4.0, c_bfl_1d = 4.0;
-constexpr double c_ces_2d = 30.0, c_bfl_2d = 16.0;
-constexpr double c_spread_1d = 2.0, c_spread_2d = 9.0;
+constexpr double c_ces_2d = 40.0, c_bfl_2d = 40.0;
+constexpr double c_spread_1d = 2.0, c_spread_2d = 8.0;
 
 std::uint64_t test_seed() {
   const char* other = std::getenv("CES_TEST_SEED");
