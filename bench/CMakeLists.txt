@@ -1,8 +1,16 @@
 # ces_bench: every benchmark pair <case>_ces / <case>_baseline in one binary and one run, so the
 # ratios compare like with like. Run: build/bench/ces_bench  (see docs/performance.md).
+# The mail robot's loop (mail_loop.cpp) runs examples/mail.ces itself: cesc translates it with
+# --entry ces_mail_program, so the program's main is a function the benchmark calls.
 find_package(benchmark REQUIRED)
-add_executable(ces_bench ces_bench.cpp)
-target_link_libraries(ces_bench PRIVATE ces::runtime benchmark::benchmark)
+if(TARGET cesc)
+  add_ces_executable(ces_bench ces_bench.cpp mail_loop.cpp ${PROJECT_SOURCE_DIR}/examples/mail.ces
+                     CESC_OPTIONS --entry ces_mail_program)
+else()
+  add_executable(ces_bench ces_bench.cpp)
+  target_link_libraries(ces_bench PRIVATE ces::runtime)
+endif()
+target_link_libraries(ces_bench PRIVATE benchmark::benchmark)
 target_compile_options(ces_bench PRIVATE -O3)
 
 # The mail robot's probes, built on request only (experiments/README.md).

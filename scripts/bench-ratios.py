@@ -17,6 +17,12 @@ import statistics
 import sys
 
 
+def case_name(name):
+    """The name without Google Benchmark's option suffixes ("/iterations:10", "/manual_time")."""
+    parts = name.split("/")
+    return "/".join([parts[0]] + [p for p in parts[1:] if ":" not in p and p not in ("manual_time", "real_time")])
+
+
 def load(streams):
     rows = {}    # name -> list of (time, unit) iteration rows
     medians = {}  # name -> (time, unit) from the "median" aggregate
@@ -27,9 +33,9 @@ def load(streams):
                 continue
             if b.get("run_type", "iteration") == "aggregate":
                 if b.get("aggregate_name") == "median":
-                    medians[b["run_name"]] = (b["real_time"], b["time_unit"])
+                    medians[case_name(b["run_name"])] = (b["real_time"], b["time_unit"])
                 continue
-            rows.setdefault(b.get("run_name", b["name"]), []).append((b["real_time"], b["time_unit"]))
+            rows.setdefault(case_name(b.get("run_name", b["name"])), []).append((b["real_time"], b["time_unit"]))
     times = {}
     for name, r in rows.items():
         times[name] = (statistics.median(t for t, _ in r), r[0][1])
