@@ -99,8 +99,8 @@ struct net_parameters {
 using program_nets = std::map<std::string, net_parameters>;
 
 // Runs the program for `cycles` cycles on `in`; false when it ended other than by time_up.
-bool run_program(const mail_inputs& in, int cycles, bench_robot** robot_out = nullptr,
-                 std::function<void()> at_second_scan = {}) {
+bool run_mail_program(const mail_inputs& in, int cycles, bench_robot** robot_out = nullptr,
+                      std::function<void()> at_second_scan = {}) {
   ces::seed(1);
   auto r = std::make_unique<bench_robot>(in, cycles);
   r->at_second_scan = std::move(at_second_scan);
@@ -119,7 +119,7 @@ bool run_program(const mail_inputs& in, int cycles, bench_robot** robot_out = nu
 // of untrained nets: inputs are used as they are), which the hand-written MLP assumes.
 program_nets capture_program_nets(const mail_inputs& in) {
   program_nets nets;
-  run_program(in, 2, nullptr, [&] {
+  run_mail_program(in, 2, nullptr, [&] {
     for (const auto& [name, fa] : ces::detail::live_approximators()) {
       const auto p = fa->parameters();
       if (fa->kind() == "inputStandardizer") {
@@ -490,7 +490,7 @@ void mail_loop_ces(benchmark::State& state) {
   for (auto _ : state) {
     bench_robot* robot = nullptr;
     const auto t0 = std::chrono::steady_clock::now();
-    const bool ended = run_program(s.inputs, cycles_per_run, &robot);
+    const bool ended = run_mail_program(s.inputs, cycles_per_run, &robot);
     state.SetIterationTime(seconds_since(t0) / cycles_per_run);
     if (!ended) {
       state.SkipWithError("examples/mail.ces returned before the robot's time was up");
