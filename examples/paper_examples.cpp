@@ -25,7 +25,10 @@ void run() {
   prob<int> b = {{6, 0.2}, {7, 0.8}};
   prob<int> z;
   problock(inputs(a, b), outputs(z), [&](int& a, int& b, int& z) {
-    if (a < 3.5) z = 0; else z = b;
+    if (a < 3.5)
+      z = 0;
+    else
+      z = b;
   });
   fmt::print("problock (x, y; z) {{ if (x < 3.5) ... }}: {}\n", z);
 

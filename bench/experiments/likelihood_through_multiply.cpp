@@ -30,11 +30,13 @@ int main(int argc, char** argv) {
     const std::vector<double> d{x / 100, (400 - x) / 100};
     ces::prob<double> local = net.eval(d) * 400.0;
     if (s % 2000 == 0)
-      std::printf("step %5d  truth %5.0f  net %5.0f +- %4.0f\n", s, x, double(local), ces::stddev(local));
+      std::printf("step %5d  truth %5.0f  net %5.0f +- %4.0f\n", s, x, double(local),
+                  ces::stddev(local));
     if (sd <= 0) {
       local.train(x);
     } else {
-      ces::prob<double> prior = ces::NORMAL1D(x + offset_sd * n01(rng), sd * sd); // NORMAL1D takes a variance
+      ces::prob<double> prior =
+          ces::NORMAL1D(x + offset_sd * n01(rng), sd * sd); // NORMAL1D takes a variance
       ces::prob<double> post = ces::multiply(prior, local);
       post.train(x);
     }

@@ -19,9 +19,9 @@ namespace {
   std::fprintf(stderr, "cesc_fuzz_lexpass: invariant violated: %s (offset %zu)\n", what, at);
   std::abort();
 }
-#define CHECK(cond, at) \
-  do {                  \
-    if (!(cond)) violated(#cond, (at)); \
+#define CHECK(cond, at)                                                                            \
+  do {                                                                                             \
+    if (!(cond)) violated(#cond, (at));                                                            \
   } while (0)
 
 // A brace token: '{' or the digraph '<%'; '}' or '%>'.
@@ -51,7 +51,7 @@ void checkLex(std::string_view t, const cesc::LexResult& r) {
         CHECK(h.offset > p.keywordOffset && h.offset < p.openBrace, h.offset);
         CHECK(t.substr(h.offset, h.name.size()) == h.name, h.offset);
       }
-    if (ok) {  // a body that is never closed is an error
+    if (ok) { // a body that is never closed is an error
       CHECK(p.closeBrace > p.openBrace && isClose(t, p.closeBrace), p.closeBrace);
       if (p.parent >= 0) {
         const cesc::ProblockInfo& q = r.problocks[static_cast<std::size_t>(p.parent)];
@@ -63,7 +63,8 @@ void checkLex(std::string_view t, const cesc::LexResult& r) {
     CHECK(t.substr(r.main.nameOffset, 4) == "main", r.main.nameOffset);
     // a body of main that is never closed is an error (cesc would insert `return 0;` nowhere)
     if (r.main.hasBody && ok) {
-      CHECK(r.main.closeBrace > r.main.nameOffset && isClose(t, r.main.closeBrace), r.main.closeBrace);
+      CHECK(r.main.closeBrace > r.main.nameOffset && isClose(t, r.main.closeBrace),
+            r.main.closeBrace);
       CHECK(r.main.lastTokenEnd <= r.main.closeBrace, r.main.lastTokenEnd);
     }
   }

@@ -24,9 +24,10 @@ std::string quoted(const std::string& s) {
 
 class Writer {
 public:
-  Writer(const SourceText& src, const EmitOptions& opt, Emitted& out) : src_(src), opt_(opt), out_(out) {}
+  Writer(const SourceText& src, const EmitOptions& opt, Emitted& out)
+      : src_(src), opt_(opt), out_(out) {}
 
-  void raw(const std::string& s) {  // prelude/epilogue: not mapped
+  void raw(const std::string& s) { // prelude/epilogue: not mapped
     out_.text += s;
     advance(s);
   }
@@ -121,7 +122,7 @@ Emitted emit(const SourceText& src, const std::vector<Edit>& edits, const EmitOp
   bool dirty = false;
   for (std::size_t idx : order) {
     const Edit& e = edits[idx];
-    if (e.begin < cur) continue;  // overlapping edit: callers never produce one
+    if (e.begin < cur) continue; // overlapping edit: callers never produce one
     if (e.begin > cur) {
       w.copy(cur, e.begin, dirty);
       dirty = false;

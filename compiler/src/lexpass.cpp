@@ -23,7 +23,7 @@ struct Tok {
   clang::tok::TokenKind kind;
   std::size_t offset;
   std::size_t length;
-  std::string_view text;  // the spelling
+  std::string_view text; // the spelling
   bool is(clang::tok::TokenKind k) const { return kind == k; }
   bool isIdent() const { return kind == clang::tok::raw_identifier; }
   bool isIdent(std::string_view s) const { return isIdent() && text == s; }
@@ -76,7 +76,7 @@ public:
       int block; // ProblockBody: the problock's index
     };
     std::vector<Open> stack;
-    std::vector<std::size_t> pendingBlockBrace;  // token index of a problock's '{' -> block
+    std::vector<std::size_t> pendingBlockBrace; // token index of a problock's '{' -> block
     std::vector<int> pendingBlock;
     std::size_t mainBrace = npos;
     bool mainClosed = false;
@@ -97,7 +97,7 @@ public:
         continue;
       }
       if (t.is(clang::tok::r_brace)) {
-        if (stack.empty()) continue;  // unbalanced: Clang reports it
+        if (stack.empty()) continue; // unbalanced: Clang reports it
         Open o = stack.back();
         stack.pop_back();
         if (o.kind == Brace::ProblockBody)
@@ -124,7 +124,7 @@ public:
           r_.problocks.push_back(info);
           pendingBlockBrace.push_back(brace);
           pendingBlock.push_back(static_cast<int>(r_.problocks.size() - 1));
-          i = brace - 1;  // the '{' is handled by the next iteration
+          i = brace - 1; // the '{' is handled by the next iteration
         }
         continue;
       }
@@ -274,7 +274,7 @@ private:
       if (p.is(clang::tok::semi) || p.is(clang::tok::r_brace))
         needsType = true;
       else if (!(p.isIdent("int") || p.isIdent("auto")))
-        return;  // not the program's main (e.g. a variable or a member named main)
+        return; // not the program's main (e.g. a variable or a member named main)
     }
     // the parameter list
     std::size_t j = i + 1;
@@ -323,8 +323,9 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex, const std::st
   LexEdits le;
   // A body's braces may be the digraphs <% and %>: the edits then cover the whole token and
   // write the brace as cesc's text.
-  auto isDigraph = [&](std::size_t at) { return src.text().compare(at, 2, "<%") == 0 ||
-                                                src.text().compare(at, 2, "%>") == 0; };
+  auto isDigraph = [&](std::size_t at) {
+    return src.text().compare(at, 2, "<%") == 0 || src.text().compare(at, 2, "%>") == 0;
+  };
   auto synth = [](std::string s, std::size_t anchor) { return Piece{std::move(s), false, anchor}; };
   auto copy = [](const std::string& s, std::size_t at) { return Piece{s, true, at}; };
   for (const ProblockInfo& b : lex.problocks) {
@@ -350,8 +351,7 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex, const std::st
     for (const CallName& n : outs) hp.outputNameText.push_back(n.text);
     hp.lambda = call.lambda;
     hp.brace = e.pieces.size();
-    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace)
-                                              : copy("{", b.openBrace));
+    e.pieces.push_back(isDigraph(b.openBrace) ? synth("{", b.openBrace) : copy("{", b.openBrace));
     le.headerEdit.push_back(le.edits.size());
     le.edits.push_back(std::move(e));
     le.pieces.push_back(std::move(hp));
@@ -369,8 +369,8 @@ LexEdits makeLexEdits(const SourceText& src, const LexResult& lex, const std::st
     Edit e;
     e.begin = lex.main.nameOffset;
     e.end = lex.main.nameOffset + 4;
-    e.pieces.push_back(synth(std::string(lex.main.needsReturnType ? "int " : "") + userMain,
-                             lex.main.nameOffset));
+    e.pieces.push_back(
+        synth(std::string(lex.main.needsReturnType ? "int " : "") + userMain, lex.main.nameOffset));
     le.edits.push_back(std::move(e));
     if (lex.main.hasBody) {
       // Flowing off the end of main returns 0; of any other function it does not.

@@ -12,13 +12,15 @@
 namespace cesc {
 namespace {
 
-bool exists(const std::string& p) { return !p.empty() && llvm::sys::fs::exists(p); }
+bool exists(const std::string& p) {
+  return !p.empty() && llvm::sys::fs::exists(p);
+}
 
 std::string parentOfExecutableDir(const Options& opt) {
   if (opt.executablePath.empty()) return {};
   llvm::SmallString<256> p(opt.executablePath);
-  llvm::sys::path::remove_filename(p);  // .../bin
-  llvm::sys::path::remove_filename(p);  // the prefix
+  llvm::sys::path::remove_filename(p); // .../bin
+  llvm::sys::path::remove_filename(p); // the prefix
   return std::string(p.str());
 }
 
@@ -32,8 +34,9 @@ std::string prelude(const std::string& name) {
 
 std::string epilogue(const LexResult& lex, const Options& opt) {
   if (!lex.main.found || !opt.entry.empty()) return {};
-  return std::string("\n// cesc: the runtime wraps main and parses the common flags (spec section 6).\n"
-                     "int main(int argc, char** argv) { return ::ces::run_program(argc, argv, ") +
+  return std::string(
+             "\n// cesc: the runtime wraps main and parses the common flags (spec section 6).\n"
+             "int main(int argc, char** argv) { return ::ces::run_program(argc, argv, ") +
          kUserMain + "); }\n";
 }
 
@@ -86,8 +89,14 @@ Result translate(const std::string& displayName, const std::string& fullPath,
   llvm::SmallString<256> abs(fullPath);
   llvm::sys::fs::make_absolute(abs);
   si.virtualPath = std::string(abs.str()) + ".cesc.cpp";
-  si.args = {"-fsyntax-only", "-std=c++20", "-fno-color-diagnostics", "-fno-caret-diagnostics",
-             "-resource-dir", findResourceDir(opt), "-I", findRuntimeInclude(opt)};
+  si.args = {"-fsyntax-only",
+             "-std=c++20",
+             "-fno-color-diagnostics",
+             "-fno-caret-diagnostics",
+             "-resource-dir",
+             findResourceDir(opt),
+             "-I",
+             findRuntimeInclude(opt)};
   si.args.insert(si.args.end(), opt.extraArgs.begin(), opt.extraArgs.end());
   auto sites = [&](const Emitted& em) {
     std::vector<BlockSite> blocks;
@@ -151,7 +160,7 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     si.generated = &second;
     si.blocks = sites(second);
     SemaOutput again = analyze(si);
-    res.diagnostics = std::move(again.diagnostics);  // (the first parse had no errors)
+    res.diagnostics = std::move(again.diagnostics); // (the first parse had no errors)
     if (hasErrors(res.diagnostics)) return res;
   }
   res.ok = true;

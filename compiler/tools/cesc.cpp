@@ -52,8 +52,7 @@ int main(int argc, char** argv) {
     (rest ? extra : ours).push_back(argv[i]);
   }
 
-  CLI::App app{"cesc: translates a CES program (.ces) into C++20 over the CES runtime",
-               "cesc"};
+  CLI::App app{"cesc: translates a CES program (.ces) into C++20 over the CES runtime", "cesc"};
   app.set_version_flag("--version", "cesc 0.1.0 (Clang 14)");
   app.footer("Compiler arguments (-I, -D, ...) for the semantic pass go after `--`.");
   std::string input, output;
@@ -102,7 +101,7 @@ int main(int argc, char** argv) {
   const cesc::Result r = cesc::translate(input, input, buf.str(), opt);
   for (const cesc::Diagnostic& d : r.diagnostics) std::cerr << cesc::formatDiagnostic(d);
   if (!r.ok) {
-    if (output != "-") std::remove(output.c_str());  // never leave a stale translation behind
+    if (output != "-") std::remove(output.c_str()); // never leave a stale translation behind
     return 1;
   }
   if (output == "-") {

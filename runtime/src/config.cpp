@@ -88,11 +88,15 @@ void seed(std::uint64_t s) {
   state().engine.seed(s);
 }
 
-std::uint64_t current_seed() { return state().seed; }
+std::uint64_t current_seed() {
+  return state().seed;
+}
 
 namespace detail {
 
-std::mt19937_64& engine() { return state().engine; }
+std::mt19937_64& engine() {
+  return state().engine;
+}
 
 std::size_t sample_count() {
   const std::size_t n = config().samples;
@@ -101,13 +105,17 @@ std::size_t sample_count() {
   return n;
 }
 
-double uniform01() { return std::uniform_real_distribution<double>(0.0, 1.0)(engine()); }
+double uniform01() {
+  return std::uniform_real_distribution<double>(0.0, 1.0)(engine());
+}
 
 std::uint64_t uniform_index(std::uint64_t n) {
   return std::uniform_int_distribution<std::uint64_t>(0, n - 1)(engine());
 }
 
-double standard_normal() { return std::normal_distribution<double>(0.0, 1.0)(engine()); }
+double standard_normal() {
+  return std::normal_distribution<double>(0.0, 1.0)(engine());
+}
 
 } // namespace detail
 } // namespace ces

@@ -55,9 +55,13 @@ double weighted_quantile(std::vector<std::pair<double, double>>& vw, double targ
 // A non-negative position as an index: through a signed conversion, one instruction, where a
 // conversion to size_t is a compare, a branch and two conversions on x86-64 without AVX-512
 // (docs/performance.md has what it costs).
-inline std::size_t index_of(double pos) { return static_cast<std::size_t>(static_cast<std::int64_t>(pos)); }
+inline std::size_t index_of(double pos) {
+  return static_cast<std::size_t>(static_cast<std::int64_t>(pos));
+}
 // And back, for the same reason (a size_t to double is a test and a branch more).
-inline double position_of(std::size_t b) { return static_cast<double>(static_cast<std::int64_t>(b)); }
+inline double position_of(std::size_t b) {
+  return static_cast<double>(static_cast<std::int64_t>(b));
+}
 
 // Linear binning of the weighted samples onto the grid, and their count per cell. Functions of
 // their own here and below: inside the constructor and relative_density, with calls around the
@@ -186,8 +190,10 @@ weighted_stats stats_of(const double* v, const double* w, std::size_t n) {
     double var = 0.0;
     for (std::size_t i = 0; i < n; ++i) var += (w ? w[i] : 1.0) * (v[i] - s.mean) * (v[i] - s.mean);
     s.sd = std::sqrt(std::max(0.0, var / sw));
-    for (std::size_t i = 0; i < m_lo; ++i) s.lowest.push_back({v[i], static_cast<std::uint32_t>(i)});
-    for (std::size_t i = n - m_hi; i < n; ++i) s.highest.push_back({v[i], static_cast<std::uint32_t>(i)});
+    for (std::size_t i = 0; i < m_lo; ++i)
+      s.lowest.push_back({v[i], static_cast<std::uint32_t>(i)});
+    for (std::size_t i = n - m_hi; i < n; ++i)
+      s.highest.push_back({v[i], static_cast<std::uint32_t>(i)});
     return s;
   }
   const std::size_t bins = std::clamp<std::size_t>(n / 16, 1, 4096);
@@ -298,7 +304,8 @@ kde1d::kde1d(const double* values, const double* weights, std::size_t n) {
   log_h_ = std::log(h_); // once, not per exact query (the same value)
   // The exact windows below and above every sample, with their log weights (taken once here,
   // not per term and query).
-  auto window_of = [this](const std::vector<std::pair<double, std::uint32_t>>& from, exact_set& to) {
+  auto window_of = [this](const std::vector<std::pair<double, std::uint32_t>>& from,
+                          exact_set& to) {
     for (const auto& [v, i] : from) {
       to.c.push_back(v);
       to.lw.push_back(log_weight(i)); // log(0) = -inf: a zero weight adds nothing
@@ -431,8 +438,11 @@ double kde1d::log_density_exact(double x) const {
   // The centres of the sorted window [pos - 16, pos + 16) (clipped at the ends), pos being the
   // number of centres below x.
   if (!(x > min_))
-    return w_.empty() ? exact_below(x) : exact_terms(x, below_all_.c.data(), below_all_.lw.data(), below_all_.c.size());
-  if (x > max_) return exact_terms(x, above_all_.c.data(), above_all_.lw.data(), above_all_.c.size());
+    return w_.empty()
+               ? exact_below(x)
+               : exact_terms(x, below_all_.c.data(), below_all_.lw.data(), below_all_.c.size());
+  if (x > max_)
+    return exact_terms(x, above_all_.c.data(), above_all_.lw.data(), above_all_.c.size());
   build_cells();
   // Between the extremes (a gap between clusters): pos from the cells, since every sample of
   // a cell below x's cell is below x and every one of a cell above is above it.
@@ -513,8 +523,8 @@ void kde1d::log_density(const double* x, std::size_t n, double* out) const {
 
 double kde1d::relative_density(const double* x, std::size_t n, double* out, double* total) const {
   // First the binned densities (tail points marked), then the tails in log space.
-  const auto [dmax, tails] = binned_densities(x, n, out, grid_.data(), grid_.size(), lo_, hi_,
-                                              inv_delta_, 1e-8 * peak_);
+  const auto [dmax, tails] =
+      binned_densities(x, n, out, grid_.data(), grid_.size(), lo_, hi_, inv_delta_, 1e-8 * peak_);
   std::vector<double> tail_log; // in the order of the points
   double lmax = neg_inf;
   if (tails) {
@@ -621,13 +631,12 @@ std::function<double(double)> log_density_of(const prob<double>& x) {
       return it != atoms->end() && it->first == v ? std::log(it->second) : neg_inf;
     };
   }
-  auto k = std::make_shared<kde1d>(x.values().data(), x.weights().empty() ? nullptr : x.weights().data(),
-                                   x.size());
+  auto k = std::make_shared<kde1d>(x.values().data(), x.weights_or_null(), x.size());
   return [k](double v) { return k->log_density(v); };
 }
 
-std::function<double(const std::vector<double>&)> log_density_of(
-    const prob<std::vector<double>>& x) {
+std::function<double(const std::vector<double>&)>
+log_density_of(const prob<std::vector<double>>& x) {
   if (x.density()) {
     auto d = x.density();
     return [d](const std::vector<double>& v) { return (*d)(v); };
@@ -639,7 +648,7 @@ std::function<double(const std::vector<double>&)> log_density_of(
       return m > 0.0 ? std::log(m) : neg_inf;
     };
   }
-  auto k = std::make_shared<kde_nd>(x.values(), x.weights().empty() ? nullptr : x.weights().data());
+  auto k = std::make_shared<kde_nd>(x.values(), x.weights_or_null());
   return [k](const std::vector<double>& v) { return k->log_density(v); };
 }
 

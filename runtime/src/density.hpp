@@ -43,7 +43,8 @@ public:
   // when every density is 0): Bayes-update weights without a log and an exp per point where the
   // binned density serves (the exact tails still go through log space). total (optional, and
   // only set when L > -inf) receives the sum of out[0..n) in index order.
-  double relative_density(const double* x, std::size_t n, double* out, double* total = nullptr) const;
+  double relative_density(const double* x, std::size_t n, double* out,
+                          double* total = nullptr) const;
   // The kernel responsibilities at x of the `window` nearest centres: cols receive the centres'
   // indices in the original sample order, r their normalised shares.
   void responsibilities(double x, std::uint32_t* cols, double* r) const;
@@ -91,17 +92,17 @@ public:
 
 private:
   std::size_t dim_ = 0;
-  std::vector<double> centres_;   // row-major, one centre per row
+  std::vector<double> centres_; // row-major, one centre per row
   std::vector<double> log_w_;
-  std::vector<double> inv_h2_;    // 1 / (2 h_d^2)
+  std::vector<double> inv_h2_; // 1 / (2 h_d^2)
   double log_norm_ = 0.0;
 };
 
 // log density of a prob<double> at a point: its exact density when it carries one, its
 // log mass when exact, else its kernel density estimate. Build once, evaluate many times.
 std::function<double(double)> log_density_of(const prob<double>& x);
-std::function<double(const std::vector<double>&)> log_density_of(
-    const prob<std::vector<double>>& x);
+std::function<double(const std::vector<double>&)>
+log_density_of(const prob<std::vector<double>>& x);
 
 double log_sum_exp(const std::vector<double>& v);
 

@@ -123,21 +123,21 @@ prob<double> grid_product(const prob<double>& x, const prob<double>& y,
 }
 
 // The score of a kernel density estimate of `of` at each of `points`: the responsibility-
-// weighted scores of its samples (../shared/spec/learning-notes.md, multiply). k: of's estimate when the caller
-// has built it already.
+// weighted scores of its samples (../shared/spec/learning-notes.md, multiply). k: of's estimate
+// when the caller has built it already.
 scores_ptr kde_scores(const prob<double>& of, const std::vector<double>& points,
                       const kde1d* k = nullptr) {
   if (!of.scores() || of.density() || of.is_exact()) return nullptr;
   std::unique_ptr<kde1d> own;
   if (!k) {
-    own = std::make_unique<kde1d>(of.values().data(),
-                                  of.weights().empty() ? nullptr : of.weights().data(), of.size());
+    own = std::make_unique<kde1d>(of.values().data(), of.weights_or_null(), of.size());
     k = own.get();
   }
   const std::size_t m = k->window_size();
   std::vector<std::uint32_t> cols(points.size() * m);
   std::vector<double> r(points.size() * m);
-  for (std::size_t i = 0; i < points.size(); ++i) k->responsibilities(points[i], &cols[i * m], &r[i * m]);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    k->responsibilities(points[i], &cols[i * m], &r[i * m]);
   return add_weighted_scores(nullptr, points.size(), of.scores(), cols, r, m);
 }
 
@@ -172,7 +172,8 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
     double ess = 0.0;
     if (weights_from_logs(w, &ess) && ess >= config().multiply_min_ess * static_cast<double>(n)) {
       scores_ptr scores;
-      if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
+      if (x.scores() || y.scores())
+        scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values()));
       return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess);
     }
     return grid_product(x, y, log_density_of(x), log_density_of(y));
@@ -182,7 +183,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   // normalize() and effective_sample_size() are fused into the passes that produce the weights:
   // the same sums in the same order, two passes over the weights fewer.
   const std::size_t n = x.size();
-  const kde1d k(y.values().data(), y.weights().empty() ? nullptr : y.weights().data(), y.size());
+  const kde1d k(y.values().data(), y.weights_or_null(), y.size());
   std::vector<double> w(n);
   double sum = 0.0, ess = 0.0;
   bool ok = k.relative_density(x.values().data(), n, w.data(), &sum) > neg_inf;
@@ -197,7 +198,8 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   }
   if (ok) {
     scores_ptr scores;
-    if (x.scores() || y.scores()) scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values(), &k));
+    if (x.scores() || y.scores())
+      scores = add_scores(decay_scores(x.scores()), kde_scores(y, x.values(), &k));
     return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess);
   }
   // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
@@ -246,7 +248,8 @@ namespace {
 // Drop the lowest-density eps of mass (lq: each sample's log density), then resample back to N.
 // Samples are dropped in ascending order of density while the dropped mass stays within eps
 // (never all of them); only the lowest ones need ordering, so a partial sort of a few more
-// than eps * n of them (a selection, then a sort of those) replaces a full sort, widened in the rare case that is not enough.
+// than eps * n of them (a selection, then a sort of those) replaces a full sort, widened in the
+// rare case that is not enough.
 template <class T>
 void truncate_by_density(prob<T>& x, double eps, const std::vector<double>& lq) {
   const std::size_t n = x.size();
@@ -284,7 +287,7 @@ void truncate_by_density(prob<T>& x, double eps, const std::vector<double>& lq) 
 void truncate_sampled(prob<double>& x, double eps) {
   std::vector<double> lq(x.size());
   if (!x.density() && !x.is_exact()) {
-    const kde1d k(x.values().data(), x.weights().empty() ? nullptr : x.weights().data(), x.size());
+    const kde1d k(x.values().data(), x.weights_or_null(), x.size());
     k.log_density(x.values().data(), x.size(), lq.data());
   } else {
     const auto log_q = log_density_of(x);

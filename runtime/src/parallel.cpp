@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <cstdint>
 #include <condition_variable>
+#include <cstdint>
 #include <cstdlib>
 #include <exception>
 #include <mutex>
@@ -112,8 +112,8 @@ private:
     for (std::size_t i = 0; i < count; ++i) workers_.emplace_back([this, i, now] { work(i, now); });
   }
 
-  std::mutex call_;                // one job at a time
-  std::mutex m_;                   // guards the fields below
+  std::mutex call_; // one job at a time
+  std::mutex m_;    // guards the fields below
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
   job job_;
@@ -130,14 +130,19 @@ pool& the_pool() {
 
 } // namespace
 
-std::size_t threads() { return thread_setting().load(std::memory_order_relaxed); }
+std::size_t threads() {
+  return thread_setting().load(std::memory_order_relaxed);
+}
 
-void set_threads(std::size_t n) { thread_setting().store(n ? n : default_threads()); }
+void set_threads(std::size_t n) {
+  thread_setting().store(n ? n : default_threads());
+}
 
 namespace detail {
 
 void run_chunks(std::size_t n, void (*chunk)(void*, std::size_t, std::size_t), void* ctx) {
-  const std::size_t count = std::min(threads(), std::max<std::size_t>(1, n / (min_parallel_items / 2)));
+  const std::size_t count =
+      std::min(threads(), std::max<std::size_t>(1, n / (min_parallel_items / 2)));
   if (count <= 1 || in_worker || !the_pool().run(n, count, chunk, ctx)) chunk(ctx, 0, n);
 }
 

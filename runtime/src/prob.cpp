@@ -31,11 +31,11 @@ void throw_empty(const char* where) {
 
 void check_weights(const std::vector<double>& w, std::size_t n, const char* where) {
   if (w.empty()) return;
-  if (w.size() != n)
-    throw error(fmt::format("{}: {} weights for {} values", where, w.size(), n));
+  if (w.size() != n) throw error(fmt::format("{}: {} weights for {} values", where, w.size(), n));
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(w[i]) || w[i] < 0.0)
-      throw error(fmt::format("{}: weight {} of value {} is not a finite number >= 0", where, w[i], i));
+      throw error(
+          fmt::format("{}: weight {} of value {} is not a finite number >= 0", where, w[i], i));
 }
 
 void check_truncation_eps(double eps) {

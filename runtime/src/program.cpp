@@ -58,7 +58,8 @@ int parse_flags(int argc, char** argv) {
   std::uint64_t seed_value = 0;
   std::size_t samples = 0;
   bool train = false;
-  auto* seed_opt = app.add_option("--seed", seed_value, "seed of the random engine (same seed: same output)");
+  auto* seed_opt =
+      app.add_option("--seed", seed_value, "seed of the random engine (same seed: same output)");
   auto* samples_opt = app.add_option("--samples", samples, "samples per sampled distribution")
                           ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
   app.add_flag("--train", train, "training mode: .train() updates the approximators");
@@ -142,7 +143,8 @@ int guarded(const std::string& name, F f) {
 int run_program(int argc, char** argv, int (*user_main)()) {
   const int p = parse_flags(argc, argv);
   if (p) return p == 1 ? 0 : 2;
-  return guarded(program_name(argc, argv), [&] { return run_lifecycle([&] { return user_main(); }); });
+  return guarded(program_name(argc, argv),
+                 [&] { return run_lifecycle([&] { return user_main(); }); });
 }
 
 int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
@@ -156,13 +158,20 @@ int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
   for (std::string& s : storage) pointers.push_back(s.data());
   pointers.push_back(nullptr);
   return guarded(program_name(argc, argv), [&] {
-    return run_lifecycle([&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
+    return run_lifecycle(
+        [&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
   });
 }
 
-const std::vector<std::string>& args() { return program_args(); }
+const std::vector<std::string>& args() {
+  return program_args();
+}
 
-bool training() { return training_flag(); }
-void set_training(bool on) { training_flag() = on; }
+bool training() {
+  return training_flag();
+}
+void set_training(bool on) {
+  training_flag() = on;
+}
 
 } // namespace ces

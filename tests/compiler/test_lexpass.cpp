@@ -80,7 +80,8 @@ int problock(int);
 }
 
 TEST_CASE("braces in strings and comments inside a body do not end it") {
-  const std::string t = "void f() { problock (a; b) { const char* s = \"}\"; /* } */ b = '}'; } int after; }";
+  const std::string t =
+      "void f() { problock (a; b) { const char* s = \"}\"; /* } */ b = '}'; } int after; }";
   cesc::LexResult r = lexPass(t);
   REQUIRE(r.ok());
   REQUIRE(r.problocks.size() == 1);
@@ -88,14 +89,23 @@ TEST_CASE("braces in strings and comments inside a body do not end it") {
 }
 
 TEST_CASE("malformed headers are diagnosed at the offending token") {
-  CHECK(firstError("void f() { problock (x, y) { } }").find("needs ';' between its inputs and its outputs") != std::string::npos);
-  CHECK(firstError("void f() { problock (x;) { } }").find("at least one output") != std::string::npos);
-  CHECK(firstError("void f() { problock (x, x; y) { } }").find("'x' is listed twice among the problock's inputs") != std::string::npos);
-  CHECK(firstError("void f() { problock (x; y, y) { } }").find("'y' is listed twice among the problock's outputs") != std::string::npos);
-  CHECK(firstError("void f() { problock (a.b; y) { } }").find("only variable names can be listed") != std::string::npos);
-  CHECK(firstError("void f() { problock (x; y) y = x; }").find("expected '{'") != std::string::npos);
-  CHECK(firstError("void f() { problock (x; y; z) { } }").find("more than one ';'") != std::string::npos);
-  CHECK(firstError("void f() { problock (int; y) { } }").find("'int' is not a variable name") != std::string::npos);
+  CHECK(firstError("void f() { problock (x, y) { } }")
+            .find("needs ';' between its inputs and its outputs") != std::string::npos);
+  CHECK(firstError("void f() { problock (x;) { } }").find("at least one output") !=
+        std::string::npos);
+  CHECK(firstError("void f() { problock (x, x; y) { } }")
+            .find("'x' is listed twice among the problock's inputs") != std::string::npos);
+  CHECK(firstError("void f() { problock (x; y, y) { } }")
+            .find("'y' is listed twice among the problock's outputs") != std::string::npos);
+  CHECK(
+      firstError("void f() { problock (a.b; y) { } }").find("only variable names can be listed") !=
+      std::string::npos);
+  CHECK(firstError("void f() { problock (x; y) y = x; }").find("expected '{'") !=
+        std::string::npos);
+  CHECK(firstError("void f() { problock (x; y; z) { } }").find("more than one ';'") !=
+        std::string::npos);
+  CHECK(firstError("void f() { problock (int; y) { } }").find("'int' is not a variable name") !=
+        std::string::npos);
   CHECK(firstError("void f() { problock (x; y) { ").find("never closed") != std::string::npos);
   cesc::LexResult r = lexPass("void f() {\n  problock (x, y) { } }");
   REQUIRE(!r.ok());
@@ -104,15 +114,19 @@ TEST_CASE("malformed headers are diagnosed at the offending token") {
 
 TEST_CASE("an input that is also an output is one parameter, emitted as an output") {
   const std::string out = lexOnly("void f() { problock (x, y; y) { y = x; } }");
-  CHECK(out.find("::ces::problock(::ces::inputs(x), ::ces::outputs(y), [&](::ces::base_t<decltype(x)>& x, "
-                 "::ces::base_t<decltype(y)>& y) { y = x; });") != std::string::npos);
+  CHECK(
+      out.find(
+          "::ces::problock(::ces::inputs(x), ::ces::outputs(y), [&](::ces::base_t<decltype(x)>& x, "
+          "::ces::base_t<decltype(y)>& y) { y = x; });") != std::string::npos);
 }
 
 TEST_CASE("the body is copied as written and lines stay in step") {
-  const std::string in = "void f() {\n  probloop (a, b;\n            c) {\n    c = a; // keep me\n  }\n  int k;\n}\n";
+  const std::string in =
+      "void f() {\n  probloop (a, b;\n            c) {\n    c = a; // keep me\n  }\n  int k;\n}\n";
   const std::string out = lexOnly(in, true);
   CHECK(out.rfind("#line 1 \"t.ces\"\n", 0) == 0);
-  CHECK(out.find("::ces::probloop(::ces::inputs(a, b), ::ces::outputs(c), [&](") != std::string::npos);
+  CHECK(out.find("::ces::probloop(::ces::inputs(a, b), ::ces::outputs(c), [&](") !=
+        std::string::npos);
   CHECK(out.find("    c = a; // keep me\n  });\n  int k;\n}\n") != std::string::npos);
   // the body's line is line 4 of the .ces file, and line 5 of the output (after #line 1)
   std::size_t pos = out.find("    c = a;");
@@ -161,8 +175,10 @@ TEST_CASE("the source map leads generated offsets back to the .ces file") {
 
 TEST_CASE("diagnostics are formatted as Clang does") {
   cesc::SourceText src("a.ces", "int x;\n  problock (x y) {}\n");
-  cesc::Diagnostic d = cesc::makeDiagnostic(src, src.text().find("y)"), cesc::Severity::Error, "bad");
-  CHECK(cesc::formatDiagnostic(d) == "a.ces:2:15: error: bad\n  problock (x y) {}\n              ^\n");
+  cesc::Diagnostic d =
+      cesc::makeDiagnostic(src, src.text().find("y)"), cesc::Severity::Error, "bad");
+  CHECK(cesc::formatDiagnostic(d) ==
+        "a.ces:2:15: error: bad\n  problock (x y) {}\n              ^\n");
 }
 
 // Found by the mutation test (docs/reliability.md): a truncated main got its `return 0;` at the

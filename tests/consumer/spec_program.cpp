@@ -35,7 +35,8 @@ int main() {
   prob<double> s = a + b;
   expect(!s.is_exact() && s.size() == 20000, "sampled sum has N samples");
   expect(std::abs(mean(s)) < 5 * std::sqrt((1.0 + 1.0 / 3) / 20000), "mean of the sum");
-  expect(std::abs(variance(a - a) - 2.0) < 5 * 2.0 * std::sqrt(2.0 / 20000), "x - x is independent");
+  expect(std::abs(variance(a - a) - 2.0) < 5 * 2.0 * std::sqrt(2.0 / 20000),
+         "x - x is independent");
 
   prob<double> post = multiply(NORMAL1D(0.0, 1.0), NORMAL1D(2.0, 1.0));
   expect(std::abs(mean(post) - 1.0) < 0.05, "Bayes rule with Gaussians");

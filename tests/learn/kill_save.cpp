@@ -10,8 +10,8 @@
 #include <ces/error.hpp>
 
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
 
   const int rounds = 24;
   int interrupted = 0, partial = 0, found_b = 0;
-  int last = 0;  // the set the file held when the previous round ended
+  int last = 0; // the set the file held when the previous round ended
   for (int round = 0; round < rounds; ++round) {
     int fds[2];
     if (::pipe(fds) != 0) return fail("pipe");
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       ++saves;
     }
     ::close(fds[0]);
-    const int writing = 1 - reported;  // the save in flight when the kill came
+    const int writing = 1 - reported; // the save in flight when the kill came
 
     int temporaries = 0, refused_temporaries = 0;
     std::uintmax_t temp_bytes = 0;
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
         ++temporaries;
         temp_bytes = fs::file_size(e.path());
         // A part-written temporary is itself refused as truncated, should anyone load it.
-        if (temp_bytes == 0) ++refused_temporaries;  // nothing flushed yet
+        if (temp_bytes == 0) ++refused_temporaries; // nothing flushed yet
         if (temp_bytes > 0) {
           auto probe = make(4);
           try {
@@ -137,18 +137,19 @@ int main(int argc, char** argv) {
     try {
       ces::load_weights(path, {{"net", loaded.get()}});
     } catch (const ces::error& e) {
-      return fail(std::string("round ") + std::to_string(round) + ": the file does not load: " +
-                  e.what());
+      return fail(std::string("round ") + std::to_string(round) +
+                  ": the file does not load: " + e.what());
     }
     int holds = -1;
-    if (same(*loaded, *sets[reported])) holds = reported;
-    else if (same(*loaded, *sets[writing])) holds = writing;
+    if (same(*loaded, *sets[reported]))
+      holds = reported;
+    else if (same(*loaded, *sets[writing]))
+      holds = writing;
     else
       return fail("round " + std::to_string(round) + ": the file is neither complete save");
-    const std::string temp_text =
-        temporaries ? "yes, " + std::to_string(temp_bytes) + " of " + std::to_string(file_bytes) +
-                          " bytes"
-                    : std::string("no");
+    const std::string temp_text = temporaries ? "yes, " + std::to_string(temp_bytes) + " of " +
+                                                    std::to_string(file_bytes) + " bytes"
+                                              : std::string("no");
     std::printf("round %2d: killed after %.1f ms (%d saves finished), temporary left: %s; file "
                 "holds %s (%s)\n",
                 round, frac * save_ms, saves, temp_text.c_str(), holds ? "B" : "A",
@@ -157,7 +158,8 @@ int main(int argc, char** argv) {
     last = holds;
   }
   std::printf("one save takes %.1f ms; %d of %d kills interrupted a save in the middle (a "
-              "temporary file was left, %d of them part-written and refused as truncated or empty); the file always loaded as one "
+              "temporary file was left, %d of them part-written and refused as truncated or "
+              "empty); the file always loaded as one "
               "complete save\n",
               save_ms, interrupted, rounds, partial);
   fs::remove_all(dir);

@@ -38,9 +38,8 @@ std::vector<double> run(const ces::approximator& a, const std::vector<double>& x
 }
 
 // Reference forward passes written from docs/learning.md's layout, with plain loops.
-std::vector<double> reference_two_layer(const std::vector<double>& p, std::size_t I,
-                                        std::size_t H, std::size_t O,
-                                        const std::vector<double>& x) {
+std::vector<double> reference_two_layer(const std::vector<double>& p, std::size_t I, std::size_t H,
+                                        std::size_t O, const std::vector<double>& x) {
   std::vector<double> h(H), y(O);
   for (std::size_t j = 0; j < H; ++j) {
     double s = p[H * I + j];
@@ -124,7 +123,8 @@ TEST_CASE("twoLayerNeuronet forward follows the documented layout", "[approximat
     for (int trial = 0; trial < 5; ++trial) {
       const auto x = uniform(g, I, -3.0, 3.0);
       const auto y = run(*a, x), ref = reference_two_layer(p, I, H, O, x);
-      for (std::size_t o = 0; o < O; ++o) CHECK(y[o] == Approx(ref[o]).epsilon(1e-12).margin(1e-12));
+      for (std::size_t o = 0; o < O; ++o)
+        CHECK(y[o] == Approx(ref[o]).epsilon(1e-12).margin(1e-12));
     }
   }
 }
@@ -155,11 +155,13 @@ TEST_CASE("backward matches central finite differences, every parameter", "[appr
     std::size_t in, out;
     std::vector<std::size_t> hidden;
   };
-  const std::vector<shape> shapes = {
-      {ces::twoLayerNeuronet, 1, 1, {1}},  {ces::twoLayerNeuronet, 3, 2, {5}},
-      {ces::twoLayerNeuronet, 24, 3, {16}}, {ces::twoLayerNeuronet, 4, 7, {2}},
-      {ces::linear, 1, 1, {}},             {ces::linear, 5, 3, {}},
-      {ces::linear, 24, 2, {}}};
+  const std::vector<shape> shapes = {{ces::twoLayerNeuronet, 1, 1, {1}},
+                                     {ces::twoLayerNeuronet, 3, 2, {5}},
+                                     {ces::twoLayerNeuronet, 24, 3, {16}},
+                                     {ces::twoLayerNeuronet, 4, 7, {2}},
+                                     {ces::linear, 1, 1, {}},
+                                     {ces::linear, 5, 3, {}},
+                                     {ces::linear, 24, 2, {}}};
   for (const shape& s : shapes) {
     auto a = ces::make_approximator(s.kind, s.in, s.out, s.hidden, 5);
     const fd_result r = check_backward(*a, g, 4, tol);

@@ -50,9 +50,10 @@ TEST_CASE("Adam follows the documented update, with bias correction and clipping
   std::vector<double> p(n), q;
   for (double& x : p) x = n01(g);
   q = p;
-  // The first step of bias-corrected Adam moves every parameter by ~rate against its gradient's sign.
+  // The first step of bias-corrected Adam moves every parameter by ~rate against its gradient's
+  // sign.
   {
-    std::vector<double> grad{3.0, -0.001, 50.0, -7.0, 1e-4, 2.0};  // norm > 10: clipped too
+    std::vector<double> grad{3.0, -0.001, 50.0, -7.0, 1e-4, 2.0}; // norm > 10: clipped too
     const std::vector<double> before = p;
     opt.step(p, grad);
     ref.step(q, grad);
@@ -63,7 +64,7 @@ TEST_CASE("Adam follows the documented update, with bias correction and clipping
   }
   for (int s = 0; s < 200; ++s) {
     std::vector<double> grad(n);
-    const double scale = s % 7 == 0 ? 100.0 : 1.0;  // some gradients beyond the clip norm
+    const double scale = s % 7 == 0 ? 100.0 : 1.0; // some gradients beyond the clip norm
     for (double& x : grad) x = scale * n01(g);
     opt.step(p, grad);
     ref.step(q, grad);
@@ -71,13 +72,14 @@ TEST_CASE("Adam follows the documented update, with bias correction and clipping
   for (std::size_t k = 0; k < n; ++k) CHECK(p[k] == Approx(q[k]).epsilon(1e-12).margin(1e-14));
 }
 
-TEST_CASE("clipping: a gradient of norm 100 acts like the same direction with norm 10", "[optimizer]") {
+TEST_CASE("clipping: a gradient of norm 100 acts like the same direction with norm 10",
+          "[optimizer]") {
   // Two steps (first with a huge gradient, then a small one): the second step shows the clipped
   // moments. Compare against the same run with the first gradient pre-scaled to norm 10.
   std::vector<double> a{1.0, 2.0}, b = a;
   ces::optimizer oa(2, 0.1), ob(2, 0.1);
-  oa.step(a, std::vector<double>{60.0, 80.0});  // norm 100
-  ob.step(b, std::vector<double>{6.0, 8.0});    // norm 10
+  oa.step(a, std::vector<double>{60.0, 80.0}); // norm 100
+  ob.step(b, std::vector<double>{6.0, 8.0});   // norm 10
   oa.step(a, std::vector<double>{0.5, -0.25});
   ob.step(b, std::vector<double>{0.5, -0.25});
   CHECK(a[0] == Approx(b[0]).epsilon(1e-14));
@@ -86,7 +88,7 @@ TEST_CASE("clipping: a gradient of norm 100 acts like the same direction with no
   std::vector<double> c{1.0, 2.0};
   ces::optimizer oc(2, 0.1);
   oc.step(c, std::vector<double>{6.0, 8.0});
-  oc.step(c, std::vector<double>{5.0, -2.5});  // a second step ten times larger
+  oc.step(c, std::vector<double>{5.0, -2.5}); // a second step ten times larger
   CHECK(c[0] != Approx(a[0]).epsilon(1e-6));
   // Entries near the largest double do not overflow the norm.
   std::vector<double> d{0.0, 0.0};
@@ -113,7 +115,7 @@ TEST_CASE("Adam minimises a badly scaled quadratic", "[optimizer]") {
   ces::optimizer opt(n, 0.1);
   std::vector<double> grad(n);
   for (int s = 0; s < 3000; ++s) {
-    if (s == 2000) opt.set_learning_rate(0.01);  // a smaller step for the last stretch
+    if (s == 2000) opt.set_learning_rate(0.01); // a smaller step for the last stretch
     for (std::size_t i = 0; i < n; ++i) grad[i] = 2 * a[i] * (x[i] - c[i]);
     opt.step(x, grad);
   }
@@ -170,7 +172,8 @@ TEST_CASE("learning rates must be finite and > 0", "[optimizer]") {
   for (double bad : {0.0, -1e-3, nan, inf, -inf}) {
     REQUIRE_THROWS_AS(ces::optimizer(3, bad), ces::error);
     ces::optimizer opt(3, 0.02);
-    REQUIRE_THROWS_WITH(opt.set_learning_rate(bad), Contains("learning rate must be a finite number > 0"));
+    REQUIRE_THROWS_WITH(opt.set_learning_rate(bad),
+                        Contains("learning rate must be a finite number > 0"));
     CHECK(opt.learning_rate() == 0.02);
   }
   ces::optimizer opt(3);
@@ -180,15 +183,17 @@ TEST_CASE("learning rates must be finite and > 0", "[optimizer]") {
   REQUIRE_THROWS_WITH(opt.set_learning_rate(-2), Contains("-2"));
 }
 
-TEST_CASE("step refuses wrong sizes and non-finite gradients without changing anything", "[optimizer]") {
+TEST_CASE("step refuses wrong sizes and non-finite gradients without changing anything",
+          "[optimizer]") {
   ces::optimizer opt(3, 0.1);
   std::vector<double> p{1, 2, 3};
   REQUIRE_THROWS_WITH(opt.step(p, std::vector<double>{1, 2}),
                       Contains("3 parameters") && Contains("gradient of 2"));
   std::vector<double> p4{1, 2, 3, 4};
   REQUIRE_THROWS_AS(opt.step(p4, std::vector<double>{1, 2, 3, 4}), ces::error);
-  REQUIRE_THROWS_WITH(opt.step(p, std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 3}),
-                      Contains("gradient entry 1") && Contains("not finite"));
+  REQUIRE_THROWS_WITH(
+      opt.step(p, std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 3}),
+      Contains("gradient entry 1") && Contains("not finite"));
   CHECK(p == std::vector<double>{1, 2, 3});
   // The refused steps left no trace: the next step is a first step (moves by ~rate).
   opt.step(p, std::vector<double>{1, 1, 1});

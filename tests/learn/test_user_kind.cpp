@@ -48,7 +48,8 @@ public:
     const double* c = b + in_ * out_;
     for (std::size_t k = 0; k < out_; ++k) {
       double s = c[k];
-      for (std::size_t i = 0; i < in_; ++i) s += a[k * in_ + i] * x[i] * x[i] + b[k * in_ + i] * x[i];
+      for (std::size_t i = 0; i < in_; ++i)
+        s += a[k * in_ + i] * x[i] * x[i] + b[k * in_ + i] * x[i];
       y[k] = s;
     }
   }
@@ -92,7 +93,8 @@ std::string bytes_of(const std::string& path) {
 
 } // namespace
 
-TEST_CASE("a user kind through a factory: sizes, evaluation, the machinery's gradient", "[user kind]") {
+TEST_CASE("a user kind through a factory: sizes, evaluation, the machinery's gradient",
+          "[user kind]") {
   // The factory is called with the input size and the number of raw outputs fa<> needs.
   std::vector<std::pair<std::size_t, std::size_t>> calls;
   auto factory = [&](std::size_t in, std::size_t out) {
@@ -123,7 +125,8 @@ TEST_CASE("a user kind through a factory: sizes, evaluation, the machinery's gra
   REQUIRE(y.scores());
   const double pt = ces::mass(y, 1);
   std::vector<double> g(y.size());
-  for (std::size_t i = 0; i < y.size(); ++i) g[i] = -y.weight(i) * ((y.values()[i] == 1 ? 1.0 / pt : 0.0) - 1.0);
+  for (std::size_t i = 0; i < y.size(); ++i)
+    g[i] = -y.weight(i) * ((y.values()[i] == 1 ? 1.0 / pt : 0.0) - 1.0);
   ces::detail::accumulate_gradient(y.scores(), g);
   const std::vector<double> grad = given.detail_state().pending;
   std::fill(given.detail_state().pending.begin(), given.detail_state().pending.end(), 0.0);
@@ -144,15 +147,20 @@ TEST_CASE("a user kind through a factory: sizes, evaluation, the machinery's gra
 
 TEST_CASE("a user kind, ready made: its sizes are its own; bad user kinds are refused by name",
           "[user kind][errors]") {
-  fa<std::vector<double>, prob<int>> ready(ces::fa_name{"ready"}, std::make_unique<quadratic>(2, 3));
+  fa<std::vector<double>, prob<int>> ready(ces::fa_name{"ready"},
+                                           std::make_unique<quadratic>(2, 3));
   const prob<int> y = ready.eval(std::vector<double>{1.0, 2.0});
   CHECK(y.size() == 3);
-  CHECK_THROWS_WITH(ready.eval(std::vector<double>{1.0}), Contains("ready") && Contains("1") && Contains("2"));
-  CHECK_THROWS_WITH((fa<std::vector<double>, prob<double>>(ces::fa_name{"narrow"}, std::make_unique<quadratic>(2, 3))),
+  CHECK_THROWS_WITH(ready.eval(std::vector<double>{1.0}),
+                    Contains("ready") && Contains("1") && Contains("2"));
+  CHECK_THROWS_WITH((fa<std::vector<double>, prob<double>>(ces::fa_name{"narrow"},
+                                                           std::make_unique<quadratic>(2, 3))),
                     Contains("narrow") && Contains("32 raw outputs"));
-  CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(ces::fa_name{"one"}, std::make_unique<quadratic>(2, 1))),
-                    Contains("one") && Contains("at least 2 classes"));
-  CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(ces::fa_name{"none"}, std::unique_ptr<ces::approximator>())),
+  CHECK_THROWS_WITH(
+      (fa<std::vector<double>, prob<int>>(ces::fa_name{"one"}, std::make_unique<quadratic>(2, 1))),
+      Contains("one") && Contains("at least 2 classes"));
+  CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(ces::fa_name{"none"},
+                                                        std::unique_ptr<ces::approximator>())),
                     Contains("none") && Contains("null"));
   // A factory that ignores the sizes it is given.
   auto wrong = [](std::size_t, std::size_t) { return make_quadratic(5, 2); };
@@ -161,9 +169,11 @@ TEST_CASE("a user kind, ready made: its sizes are its own; bad user kinds are re
                         Contains("3 and 2 are needed"));
   auto null_factory = [](std::size_t, std::size_t) { return std::unique_ptr<ces::approximator>(); };
   fa<std::vector<double>, prob<int>> lazy(ces::fa_name{"lazy"}, null_factory);
-  CHECK_THROWS_WITH(lazy.eval(std::vector<double>{1.0}), Contains("lazy") && Contains("returned null"));
-  CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(ces::fa_name{"half"}, make_quadratic, 3, 0)),
-                    Contains("half") && Contains("both"));
+  CHECK_THROWS_WITH(lazy.eval(std::vector<double>{1.0}),
+                    Contains("lazy") && Contains("returned null"));
+  CHECK_THROWS_WITH(
+      (fa<std::vector<double>, prob<int>>(ces::fa_name{"half"}, make_quadratic, 3, 0)),
+      Contains("half") && Contains("both"));
 }
 
 TEST_CASE("a user kind learns what a linear model cannot, and round-trips through a weight file",
@@ -220,7 +230,8 @@ TEST_CASE("a user kind learns what a linear model cannot, and round-trips throug
     ces::use_weights_file(path);
     fa<double, prob<int>> net(ces::fa_name{"quad"}, make_quadratic);
     fa<double, prob<int>> straight(ces::fa_name{"straight"}, ces::linear, 1, 2);
-    const std::vector<double> loaded(net.model().parameters().begin(), net.model().parameters().end());
+    const std::vector<double> loaded(net.model().parameters().begin(),
+                                     net.model().parameters().end());
     CHECK(loaded == trained);
     CHECK(accuracy(net, 1000) == quad);
     ces::finish_weights(); // not training: nothing saved
@@ -234,8 +245,9 @@ TEST_CASE("a user kind learns what a linear model cannot, and round-trips throug
                       Contains("quad") && Contains("a quadratic in the file but a linear"));
     CHECK_THROWS_WITH((fa<double, prob<int>>(ces::fa_name{"quad"}, make_quadratic, 1, 3)),
                       Contains("quad") && Contains("shape"));
-    CHECK_THROWS_WITH((fa<double, prob<int>>(ces::fa_name{"straight"}, std::make_unique<quadratic>(1, 2))),
-                      Contains("straight") && Contains("a linear in the file but a quadratic"));
+    CHECK_THROWS_WITH(
+        (fa<double, prob<int>>(ces::fa_name{"straight"}, std::make_unique<quadratic>(1, 2))),
+        Contains("straight") && Contains("a linear in the file but a quadratic"));
     CHECK_THROWS_WITH(ces::finish_weights(), Contains("did not create"));
   }
   CHECK(bytes_of(path) == saved);

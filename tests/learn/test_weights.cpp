@@ -171,10 +171,10 @@ TEST_CASE("weights round-trip bit-exactly, extreme values included", "[weights]"
   const std::string path = d.file("w.json");
   ces::save_weights(path, {{"net", a.get()}, {"head", b.get()}});
   auto a2 = net(5, 7, 3, 50), b2 = lin(4, 2, 51);
-  ces::load_weights(path, {{"head", b2.get()}, {"net", a2.get()}});  // order does not matter
+  ces::load_weights(path, {{"head", b2.get()}, {"net", a2.get()}}); // order does not matter
   CHECK(bits_of(*a2) == bits_of(*a));
   CHECK(bits_of(*b2) == bits_of(*b));
-  CHECK(std::signbit(b2->parameters()[1]));  // -0.0 stays negative
+  CHECK(std::signbit(b2->parameters()[1])); // -0.0 stays negative
   // A second save of the same content gives the same bytes; a save leaves no temporary behind.
   const std::string first = bytes_of(path);
   ces::save_weights(path, {{"net", a2.get()}, {"head", b2.get()}});
@@ -187,10 +187,11 @@ TEST_CASE("weights round-trip bit-exactly, extreme values included", "[weights]"
 
 TEST_CASE("many random doubles round-trip through the text form", "[weights]") {
   temp_dir d;
-  auto a = lin(100, 99, 3);  // 9999 parameters
+  auto a = lin(100, 99, 3); // 9999 parameters
   std::mt19937_64 g(7);
   std::uniform_real_distribution<double> e(-300, 300);
-  for (double& x : a->parameters()) x = (g() % 2 ? 1 : -1) * std::pow(10.0, e(g)) * 1.2345678901234567;
+  for (double& x : a->parameters())
+    x = (g() % 2 ? 1 : -1) * std::pow(10.0, e(g)) * 1.2345678901234567;
   ces::save_weights(d.file("w.json"), {{"a", a.get()}});
   auto b = lin(100, 99, 4);
   ces::load_weights(d.file("w.json"), {{"a", b.get()}});
@@ -324,12 +325,14 @@ TEST_CASE("refused: non-finite values and malformed entries", "[weights]") {
   const std::size_t start = text.find_first_not_of(' ', at), end = text.find(',', start);
   text.replace(start, end - start, "1e999");
   write_bytes(d.file("inf.json"), text);
-  expect_refused(d.file("inf.json"), fas, {"approximator 'a'", "parameter 0 is not a finite number"});
+  expect_refused(d.file("inf.json"), fas,
+                 {"approximator 'a'", "parameter 0 is not a finite number"});
 
   json doc = json::parse(good);
-  doc["approximators"][0]["parameters"][3] = nullptr;  // how JSON writers print NaN
+  doc["approximators"][0]["parameters"][3] = nullptr; // how JSON writers print NaN
   write_with_checksum(d.file("null.json"), doc);
-  expect_refused(d.file("null.json"), fas, {"approximator 'a'", "parameter 3 is null, not a finite number"});
+  expect_refused(d.file("null.json"), fas,
+                 {"approximator 'a'", "parameter 3 is null, not a finite number"});
 
   doc = json::parse(good);
   doc["approximators"][0]["parameters"][2] = "0.5";

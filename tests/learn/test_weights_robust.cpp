@@ -115,7 +115,7 @@ TEST_CASE("a weight file truncated at every byte is refused (or is the same docu
     if (o == outcome::refused)
       ++refused;
     else
-      CHECK(only_whitespace(good.substr(cut)));  // only trailing whitespace may be missing
+      CHECK(only_whitespace(good.substr(cut))); // only trailing whitespace may be missing
   }
   CHECK(refused >= good.size() - 2);
   // the intact file loads
@@ -143,7 +143,8 @@ TEST_CASE("every single bit flip of a weight file is refused (or reads as the sa
       write_all(path, bad);
       ++tried;
       if (load_damaged(path, *fa, "lin", want,
-                       "byte " + std::to_string(at) + " bit " + std::to_string(bit)) == outcome::refused)
+                       "byte " + std::to_string(at) + " bit " + std::to_string(bit)) ==
+          outcome::refused)
         ++refused;
     }
   // Only a changed last digit that reads back as the same double may load (same weights).
@@ -161,7 +162,7 @@ TEST_CASE("bit flips all over a larger weight file are refused (or read as the s
   const std::string good = read_all(path);
   const auto want = bits(*saved);
   std::size_t refused = 0, tried = 0;
-  for (std::size_t at = 0; at < good.size(); at += 3) {  // every third byte, one bit each
+  for (std::size_t at = 0; at < good.size(); at += 3) { // every third byte, one bit each
     std::string bad = good;
     bad[at] = static_cast<char>(bad[at] ^ (1 << (at % 8)));
     write_all(path, bad);
@@ -178,14 +179,17 @@ TEST_CASE("files that are not weight files are refused and left as they are", "[
   auto fa = ces::make_approximator(ces::linear, 2, 2, {}, 2);
   auto saved = ces::make_approximator(ces::linear, 2, 2, {}, 1);
   const auto want = bits(*saved);
-  const std::string elf("\x7f" "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0\x3e\0", 20);
+  const std::string elf("\x7f"
+                        "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0\x3e\0",
+                        20);
   const std::vector<std::pair<std::string, std::string>> foreign = {
       {"report.json", R"({"program": "mail", "time": 1200, "delivered": 14, "collisions": 0})"},
       {"trace.jsonl", "{\"t\": 0.1, \"x\": 1.0}\n{\"t\": 0.2, \"x\": 1.1}\n"},
       {"robot.ces", "main(){\n  prob<double> x = UNIFORM1D(0.0, 1.0);\n}\n"},
       {"binary", elf},
       {"nul.json", std::string("{\"format\": \"ces-weights\"\0}", 27)},
-      {"bom.json", "\xef\xbb\xbf" "[]"},
+      {"bom.json", "\xef\xbb\xbf"
+                   "[]"},
       {"number.json", "42"},
       {"string.json", "\"ces-weights\""},
       {"null.json", "null"},

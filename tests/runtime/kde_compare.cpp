@@ -125,12 +125,13 @@ int main(int argc, char** argv) {
       if (std::memcmp(&old[i], &s.v[i], sizeof(double)) == 0) continue;
       ++differ;
       const double scale = std::max(std::abs(old[i]), std::abs(s.v[i]));
-      const double rel = std::isfinite(scale) && scale > 0 ? std::abs(old[i] - s.v[i]) / scale : INFINITY;
+      const double rel =
+          std::isfinite(scale) && scale > 0 ? std::abs(old[i] - s.v[i]) / scale : INFINITY;
       worst = std::max(worst, rel);
     }
     if (differ) status = 1;
-    std::printf("%-28s %8zu values, %8zu differ, largest relative difference %.3g\n", s.name.c_str(),
-                m, differ, worst);
+    std::printf("%-28s %8zu values, %8zu differ, largest relative difference %.3g\n",
+                s.name.c_str(), m, differ, worst);
   }
   return status;
 }

@@ -19,8 +19,8 @@ inline double share_above_half(std::size_t b, std::size_t k) {
   return 2 * b >= k ? 1.0 : 2 * b + 1 == k ? 0.5 : 0.0;
 }
 
-// Central finite differences of loss() in every parameter of net (training mode off while it runs, back on after, so the
-// loss is evaluated without bookkeeping).
+// Central finite differences of loss() in every parameter of net (training mode off while it runs,
+// back on after, so the loss is evaluated without bookkeeping).
 template <class Net, class Loss>
 std::vector<double> finite_differences(Net& net, Loss&& loss) {
   ces::set_training(false);
@@ -40,12 +40,11 @@ std::vector<double> finite_differences(Net& net, Loss&& loss) {
   return fd;
 }
 
-
 // Sets the sample count (and seeds the engine) for one test, restoring both afterwards.
 class sampling {
 public:
-  explicit sampling(std::size_t n, std::uint64_t seed = 20261214) : old_(ces::config().samples),
-                                                                   old_seed_(ces::current_seed()) {
+  explicit sampling(std::size_t n, std::uint64_t seed = 20261214)
+      : old_(ces::config().samples), old_seed_(ces::current_seed()) {
     ces::config().samples = n;
     // CES_TEST_SEED re-runs the statistical tests under other seeds (to check that their
     // tolerances are calibrated, not lucky); CI uses the fixed default.

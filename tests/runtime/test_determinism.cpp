@@ -12,9 +12,8 @@ std::string pipeline() {
   prob<double> y = NORMAL1D(1.0, 0.5);
   prob<int> coin = {{0, 0.5}, {1, 0.5}};
   prob<double> t;
-  problock(inputs(x, coin), outputs(t), [&](double& x, int& coin, double& t) {
-    t = coin ? x : x + M_PI;
-  });
+  problock(inputs(x, coin), outputs(t),
+           [&](double& x, int& coin, double& t) { t = coin ? x : x + M_PI; });
   prob<double> z = multiply(t, y + 1.0);
   z.truncate(0.01);
   std::string out;

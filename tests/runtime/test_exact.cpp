@@ -66,7 +66,7 @@ TEST_CASE("comparisons give prob<bool>, and P() reads it", "[exact]") {
   CHECK(P(2 <= x) == 0.75);
   CHECK(P(!(x > 1)) == 0.25);
   CHECK(P((x > 1) && (x < 3)) == Approx(0.75 * 0.5).margin(1e-15)); // independent operands
-  CHECK(double(b) == 0.75);                                           // explicit conversion
+  CHECK(double(b) == 0.75);                                         // explicit conversion
   STATIC_REQUIRE_FALSE(std::is_convertible_v<prob<bool>, bool>);
   STATIC_REQUIRE_FALSE(std::is_constructible_v<bool, prob<bool>>);
   STATIC_REQUIRE(std::is_convertible_v<prob<double>, double>);
@@ -115,7 +115,8 @@ TEST_CASE("lifted cmath functions on exact values", "[exact]") {
   CHECK(str(pow(b, 2.0)) == "{{4, 1}}");
   CHECK(str(max(b, 0.0)) == "{{0, 0.5}, {2, 0.5}}");
   CHECK(str(min(b, prob<double>(1.0))) == "{{-2, 0.5}, {1, 0.5}}");
-  CHECK(str(atan2(prob<double>(1.0), prob<double>(1.0))) == fmt::format("{{{{{}, 1}}}}", std::atan2(1.0, 1.0)));
+  CHECK(str(atan2(prob<double>(1.0), prob<double>(1.0))) ==
+        fmt::format("{{{{{}, 1}}}}", std::atan2(1.0, 1.0)));
   CHECK(str(sqrt(prob<double>{{4.0, 0.5}, {9.0, 0.5}})) == "{{2, 0.5}, {3, 0.5}}");
 }
 
@@ -129,7 +130,7 @@ TEST_CASE("exact results stay exact up to the exact limit, then are sampled", "[
   ces_test::sampling s(100);
   prob<int> a = UNIFORMINT(1, 10);
   prob<int> b = UNIFORMINT(1, 10);
-  prob<int> c = a + b;                 // 100 combinations: fits the limit
+  prob<int> c = a + b; // 100 combinations: fits the limit
   REQUIRE(c.is_exact());
   CHECK(mass(c, 2) == Approx(0.01).margin(1e-15));
   CHECK(mass(c, 11) == Approx(0.1).margin(1e-15));

@@ -71,7 +71,8 @@ std::vector<double> squared_error_gradient(Net& net, const tracked_double& t, do
     REQUIRE(e.rec->owner.get() == &net.detail_state());
     std::vector<double> v(e.coeff);
     for (double& c : v) c *= (t.value() - target);
-    net.model().backward(e.rec->inputs.data() + e.row * net.model().input_size(), v.data(), grad.data());
+    net.model().backward(e.rec->inputs.data() + e.row * net.model().input_size(), v.data(),
+                         grad.data());
   }
   return grad;
 }
@@ -92,7 +93,8 @@ void require_close(const std::vector<double>& a, const std::vector<double>& b) {
 
 // Sampled cases: mean of the runs within 5 standard errors + 0.5% of the largest entry, for at
 // least 95% of the parameters.
-void require_statistically_close(const std::vector<std::vector<double>>& runs, const std::vector<double>& fd) {
+void require_statistically_close(const std::vector<std::vector<double>>& runs,
+                                 const std::vector<double>& fd) {
   const std::size_t reps = runs.size();
   REQUIRE(reps >= 2);
   double largest = 0.0;
@@ -108,11 +110,12 @@ void require_statistically_close(const std::vector<std::vector<double>>& runs, c
     within += std::abs(mean - fd[j]) <= allowed;
     worst = std::max(worst, std::abs(mean - fd[j]) / largest);
   }
-  INFO(within << " of " << fd.size() << " parameters within tolerance; largest error "
-              << worst << " of the largest gradient entry");
-  std::printf("sampled gradient check: %zu of %zu parameters within tolerance, largest error %.4f of "
-              "the largest gradient entry\n",
-              within, fd.size(), worst);
+  INFO(within << " of " << fd.size() << " parameters within tolerance; largest error " << worst
+              << " of the largest gradient entry");
+  std::printf(
+      "sampled gradient check: %zu of %zu parameters within tolerance, largest error %.4f of "
+      "the largest gradient entry\n",
+      within, fd.size(), worst);
   CHECK(double(within) >= 0.95 * double(fd.size()));
 }
 
@@ -166,9 +169,11 @@ TEST_CASE("exact gradient through lifted cos and exp of a net output", "[learnin
   require_close(grad, fd);
 }
 
-TEST_CASE("sampled gradient through a lifted cos of a histogram output", "[learning][gradient][statistics]") {
+TEST_CASE("sampled gradient through a lifted cos of a histogram output",
+          "[learning][gradient][statistics]") {
   // y = cos(pi h), h the net's histogram over [0, 1]; loss (E[y] - 0.3)^2 / 2. Exact:
-  // E[y] = sum_b p_b * mean of cos(pi u) over bin b = sum_b p_b K/pi (sin(pi (b+1)/K) - sin(pi b/K)).
+  // E[y] = sum_b p_b * mean of cos(pi u) over bin b = sum_b p_b K/pi (sin(pi (b+1)/K) - sin(pi
+  // b/K)).
   ces_test::sampling s(20000, 51);
   training_mode on;
   fa<std::vector<double>, prob<double>> net(fa_name{"cosine"}, twoLayerNeuronet, 2, 1, 4);
@@ -184,7 +189,8 @@ TEST_CASE("sampled gradient through a lifted cos of a histogram output", "[learn
     const auto p = bins_of(net, in);
     double e = 0.0;
     for (std::size_t b = 0; b < K; ++b)
-      e += p[b] * double(K) / M_PI * (std::sin(M_PI * double(b + 1) / K) - std::sin(M_PI * double(b) / K));
+      e += p[b] * double(K) / M_PI *
+           (std::sin(M_PI * double(b + 1) / K) - std::sin(M_PI * double(b) / K));
     return 0.5 * (e - target) * (e - target);
   };
   require_statistically_close(runs, finite_differences(net, exact_loss));
@@ -226,7 +232,8 @@ TEST_CASE("exact gradient through truncate of an exact categorical", "[learning]
   }
 }
 
-TEST_CASE("sampled gradient through truncate and its resampling", "[learning][gradient][statistics]") {
+TEST_CASE("sampled gradient through truncate and its resampling",
+          "[learning][gradient][statistics]") {
   // v is the net's histogram h with probability 0.97 and, with probability 0.03, a far value
   // (uniform on [10, 1000], no approximator). truncate(0.0301) drops the lowest-density 3.01%
   // of the mass, which is the far component (its kernel density is ~1e-3 of h's) and then
@@ -251,12 +258,14 @@ TEST_CASE("sampled gradient through truncate and its resampling", "[learning][gr
     REQUIRE(ces::quantile(v, 1.0) <= 1.0); // the far component is gone
     runs.push_back(nll_gradient(net, branch_upper(v), 1));
   }
-  require_statistically_close(runs, finite_differences(net, [&] { return exact_upper_nll(net, in); }));
+  require_statistically_close(runs,
+                              finite_differences(net, [&] { return exact_upper_nll(net, in); }));
 }
 
-TEST_CASE("sampled gradient through truncate of a sampled discrete value", "[learning][gradient][statistics]") {
-  // c in a problock: the class of h's bin, classes of 3, 10, 11 and K - 24 bins (so class masses are
-  // apart); a sampled prob<int>. truncate(eps) with eps between the smallest class mass and the
+TEST_CASE("sampled gradient through truncate of a sampled discrete value",
+          "[learning][gradient][statistics]") {
+  // c in a problock: the class of h's bin, classes of 3, 10, 11 and K - 24 bins (so class masses
+  // are apart); a sampled prob<int>. truncate(eps) with eps between the smallest class mass and the
   // next drops that class and resamples back to N. Exact: -log(q_t / sum of the kept q).
   ces_test::sampling s(20000, 55);
   training_mode on;
@@ -282,7 +291,9 @@ TEST_CASE("sampled gradient through truncate of a sampled discrete value", "[lea
   for (int r = 0; r < 8; ++r) {
     prob<double> h = net.eval(in);
     prob<int> c;
-    problock(inputs(h), outputs(c), [&](double& h, int& c) { c = class_of_bin(std::min(int(K) - 1, int(h * double(K)))); });
+    problock(inputs(h), outputs(c), [&](double& h, int& c) {
+      c = class_of_bin(std::min(int(K) - 1, int(h * double(K))));
+    });
     REQUIRE_FALSE(c.is_exact());
     c.truncate(eps);
     REQUIRE(c.size() == 20000);
@@ -301,7 +312,8 @@ TEST_CASE("sampled gradient through truncate of a sampled discrete value", "[lea
 
 // ---- resampling ----
 
-TEST_CASE("sampled gradient through a Bayes update that resamples", "[learning][gradient][statistics]") {
+TEST_CASE("sampled gradient through a Bayes update that resamples",
+          "[learning][gradient][statistics]") {
   // post = multiply(h, NORMAL1D(0.7, 0.01)): h's samples reweighted by the exact normal density
   // (effective sample size ~35% < 50%, so the result is resampled and the scores follow the
   // copies). Exact: P(post > 0.75) = sum_b p_b Z_b(>0.75) / sum_b p_b Z_b, Z_b the normal mass
@@ -363,7 +375,8 @@ TEST_CASE("exact gradient through loop iterations", "[learning][gradient]") {
       prob<int> x = 1;
       for (const auto& in : ins) {
         prob<int> c = net.eval(in);
-        problock(inputs(x, c), outputs(x), [](int& x, int& c, int& out) { out = c == 2 ? x * 2 : x + c; });
+        problock(inputs(x, c), outputs(x),
+                 [](int& x, int& c, int& out) { out = c == 2 ? x * 2 : x + c; });
       }
       return x;
     };
@@ -386,7 +399,8 @@ TEST_CASE("exact gradient through loop iterations", "[learning][gradient]") {
   }
 }
 
-TEST_CASE("sampled gradient through loop iterations: x = x + histogram output", "[learning][gradient][statistics]") {
+TEST_CASE("sampled gradient through loop iterations: x = x + histogram output",
+          "[learning][gradient][statistics]") {
   // x = h_1 + h_2 + h_3, each h_t the net's histogram at its own input, drawn independently;
   // loss (E[x] - 1)^2 / 2 with E[x] = sum_t sum_b p_b^t (b + 1/2) / K exactly.
   ces_test::sampling s(20000, 54);
@@ -414,7 +428,8 @@ TEST_CASE("sampled gradient through loop iterations: x = x + histogram output", 
 
 // ---- assignment ----
 
-TEST_CASE("exact gradient through assignments: converting, copying, compound", "[learning][gradient]") {
+TEST_CASE("exact gradient through assignments: converting, copying, compound",
+          "[learning][gradient]") {
   training_mode on;
   fa<std::vector<double>, prob<int>> a(fa_name{"assign_a"}, twoLayerNeuronet, 2, 3, 3);
   fa<std::vector<double>, prob<int>> b(fa_name{"assign_b"}, linear, 2, 2);
@@ -422,17 +437,18 @@ TEST_CASE("exact gradient through assignments: converting, copying, compound", "
   const double target = 1.5;
   auto program = [&] {
     prob<double> y;
-    y = a.eval(in);      // prob<int> -> prob<double>, assigned
-    prob<double> z = y;  // copied
+    y = a.eval(in);                // prob<int> -> prob<double>, assigned
+    prob<double> z = y;            // copied
     z += prob<double>(b.eval(in)); // compound assignment with another approximator's output
     prob<double> w(0.0);
-    w = z * 0.5;         // assigned over an earlier value
+    w = z * 0.5; // assigned over an earlier value
     return expectation(w);
   };
   const tracked_double t = program();
   REQUIRE(t.gradient());
   // Both approximators receive their share; each is checked against its own finite differences.
-  std::vector<double> ga(a.model().parameters().size(), 0.0), gb(b.model().parameters().size(), 0.0);
+  std::vector<double> ga(a.model().parameters().size(), 0.0),
+      gb(b.model().parameters().size(), 0.0);
   for (const auto& e : t.gradient()->entries) {
     std::vector<double> v(e.coeff);
     for (double& c : v) c *= (t.value() - target);

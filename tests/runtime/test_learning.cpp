@@ -186,8 +186,9 @@ TEST_CASE("learning a Bayes filter's likelihood through multiply", "[learning][s
   CHECK(after < 0.08);
 }
 
-TEST_CASE("an approximator evaluated on an input carrying many other evaluations' scores still learns",
-          "[learning]") {
+TEST_CASE(
+    "an approximator evaluated on an input carrying many other evaluations' scores still learns",
+    "[learning]") {
   // Table 1's netX reads newSonar, which carries the scores of many evaluations of netSonar. A
   // value keeps at most 24 parts; the youngest are kept, and among equally young ones the newest
   // evaluation, so the approximator that made the value always has its own part. (Ties used to
@@ -204,8 +205,9 @@ TEST_CASE("an approximator evaluated on an input carrying many other evaluations
   REQUIRE(y.scores());
   const auto& parts = y.scores()->parts;
   CHECK(parts.size() == 24);
-  CHECK(std::count_if(parts.begin(), parts.end(),
-                      [&](const detail::score_part& p) { return p.rec->owner.get() == &b.detail_state(); }) == 1);
+  CHECK(std::count_if(parts.begin(), parts.end(), [&](const detail::score_part& p) {
+          return p.rec->owner.get() == &b.detail_state();
+        }) == 1);
   const auto params = b.model().parameters();
   const std::vector<double> before(params.begin(), params.end());
   y.train(1);
@@ -244,7 +246,8 @@ TEST_CASE("outside training mode train() records errors and changes nothing", "[
   ces::set_training(false);
   ces::clear_recorded_errors();
   fa<std::vector<double>, prob<int>> net(fa_name{"frozen"}, linear, 1, 2);
-  const std::vector<double> before(net.model().parameters().begin(), net.model().parameters().end());
+  const std::vector<double> before(net.model().parameters().begin(),
+                                   net.model().parameters().end());
   const prob<int> y = net.eval(std::vector<double>{1.0});
   REQUIRE_FALSE(y.scores());
   y.train(1, "target");
@@ -289,7 +292,8 @@ TEST_CASE("exact gradient of an expectation, and a plain number trained (paper Â
   for (const auto& e : t.gradient()->entries) {
     std::vector<double> v(e.coeff);
     for (double& c : v) c *= (t.value() - target);
-    net.model().backward(e.rec->inputs.data() + e.row * net.model().input_size(), v.data(), grad.data());
+    net.model().backward(e.rec->inputs.data() + e.row * net.model().input_size(), v.data(),
+                         grad.data());
   }
   const auto fd = finite_differences(net, [&] {
     const double v = program().value();
@@ -335,12 +339,13 @@ TEST_CASE("a plain number computed from an expectation learns with .train()", "[
   CHECK(after < 0.15);
 }
 
-TEST_CASE("sampled gradient through a branch matches the exact gradient", "[learning][statistics]") {
+TEST_CASE("sampled gradient through a branch matches the exact gradient",
+          "[learning][statistics]") {
   // h = net(in) is a histogram over [0, 1]; cmd = (h > 0.5) in a problock. The exact expected
   // loss -log P(cmd = 1) = -log(mass above 0.5: the upper bins, and half of a middle bin when
-  // the count is odd) has an exact gradient by finite differences. The machinery's estimate from N stratified draws must match it: stated
-  // tolerance 2% of the largest gradient entry, for at least 95% of the parameters (as Birch's
-  // test_grad states a tolerance and a share).
+  // the count is odd) has an exact gradient by finite differences. The machinery's estimate from N
+  // stratified draws must match it: stated tolerance 2% of the largest gradient entry, for at least
+  // 95% of the parameters (as Birch's test_grad states a tolerance and a share).
   ces_test::sampling s(20000, 31);
   training_mode on;
   fa<std::vector<double>, prob<double>> net(fa_name{"histogram"}, twoLayerNeuronet, 2, 1, 4);
@@ -380,7 +385,8 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
           "[learning][statistics]") {
   ces_test::sampling s(20000, 41);
   training_mode on;
-  fa<std::vector<double>, prob<std::vector<double>>> net(fa_name{"pair"}, twoLayerNeuronet, 2, 2, 3);
+  fa<std::vector<double>, prob<std::vector<double>>> net(fa_name{"pair"}, twoLayerNeuronet, 2, 2,
+                                                         3);
   const std::vector<double> in{-0.2, 0.6};
   auto branch = [&] {
     prob<std::vector<double>> v = net.eval(in);
@@ -392,8 +398,8 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
   };
   // The two elements are drawn independently, so the joint event is not stratified. Tolerance:
   // 5 standard errors of the mean over repetitions (the estimator's measured spread,
-  // ../shared/spec/learning-notes.md) plus 0.5% of the largest gradient entry for the O(1/N) bias of the
-  // self-normalised estimate; at least 95% of the parameters must meet it.
+  // ../shared/spec/learning-notes.md) plus 0.5% of the largest gradient entry for the O(1/N) bias
+  // of the self-normalised estimate; at least 95% of the parameters must meet it.
   const int reps = 8;
   std::vector<std::vector<double>> runs;
   for (int r = 0; r < reps; ++r) runs.push_back(machinery_gradient(net, branch(), 1));
@@ -430,7 +436,8 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
   CHECK(double(within) >= 0.95 * double(fd.size()));
 }
 
-TEST_CASE("weight files (--weights): a training run saves, the next run loads by name, mismatches are refused",
+TEST_CASE("weight files (--weights): a training run saves, the next run loads by name, mismatches "
+          "are refused",
           "[learning][weights]") {
   using Catch::Matchers::Contains;
   const std::string path = "ces_test_weights.json";
@@ -455,16 +462,19 @@ TEST_CASE("weight files (--weights): a training run saves, the next run loads by
     // The next run: Table 1's form learns its shape from the entry, before any input.
     use_weights_file(path);
     fa<std::vector<double>, prob<int>> netLeft(fa_name{"netLeft"}, twoLayerNeuronet, 5);
-    const std::vector<double> loaded(netLeft.model().parameters().begin(), netLeft.model().parameters().end());
+    const std::vector<double> loaded(netLeft.model().parameters().begin(),
+                                     netLeft.model().parameters().end());
     CHECK(loaded == trained);
-    CHECK_THROWS_WITH(netLeft.eval(std::vector<double>(7, 0.0)), Contains("netLeft") && Contains("7"));
+    CHECK_THROWS_WITH(netLeft.eval(std::vector<double>(7, 0.0)),
+                      Contains("netLeft") && Contains("7"));
     finish_weights(); // not training: nothing saved
   }
   CHECK(file_bytes() == saved);
   {
     use_weights_file(path);
-    CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(fa_name{"netRight"}, twoLayerNeuronet, 5)),
-                      Contains(path) && Contains("netRight") && Contains("no approximator"));
+    CHECK_THROWS_WITH(
+        (fa<std::vector<double>, prob<int>>(fa_name{"netRight"}, twoLayerNeuronet, 5)),
+        Contains(path) && Contains("netRight") && Contains("no approximator"));
     CHECK_THROWS_WITH((fa<std::vector<double>, prob<int>>(fa_name{"netLeft"}, twoLayerNeuronet, 4)),
                       Contains("netLeft") && Contains("shape"));
     CHECK_THROWS_WITH(finish_weights(), Contains("netLeft") && Contains("did not create"));

@@ -62,7 +62,7 @@ TEST_CASE("plain arrays are inputs by copy", "[problock]") {
   double scan[3] = {1.0, 2.0, 3.0};
   prob<int> i = {{0, 0.5}, {2, 0.5}};
   prob<double> r;
-  problock(inputs(i, scan), outputs(r), [&](int& i, double (&scan)[3], double& r) {
+  problock(inputs(i, scan), outputs(r), [&](int& i, double(&scan)[3], double& r) {
     r = scan[i];
     scan[0] = 99.0;
   });

@@ -13,9 +13,13 @@ const double sqrt_n = std::sqrt(double(n));
 
 // Standard error of a sample variance of a distribution with variance v and fourth central
 // moment m4.
-double var_se(double v, double m4, double n_eff) { return std::sqrt((m4 - v * v) / n_eff); }
+double var_se(double v, double m4, double n_eff) {
+  return std::sqrt((m4 - v * v) / n_eff);
+}
 // Standard error of the q-quantile of a distribution with density f there.
-double quantile_se(double q, double f) { return std::sqrt(q * (1 - q) / n) / f; }
+double quantile_se(double q, double f) {
+  return std::sqrt(q * (1 - q) / n) / f;
+}
 } // namespace
 
 TEST_CASE("library distributions have their moments", "[statistics]") {
@@ -63,8 +67,9 @@ TEST_CASE("sums and differences of independent samples", "[statistics]") {
   const prob<double> yy = y - y; // N(0, 2)
   check_within(variance(yy), 2.0, var_se(2.0, 12.0, n));
   check_within(quantile(yy, 0.5), 0.0, quantile_se(0.5, ces_test::normal_pdf(0.0, 0.0, 2.0)));
-  check_within(quantile(yy, 0.9), 1.2815515655446004 * std::sqrt(2.0),
-               quantile_se(0.9, ces_test::normal_pdf(1.2815515655446004 * std::sqrt(2.0), 0.0, 2.0)));
+  check_within(
+      quantile(yy, 0.9), 1.2815515655446004 * std::sqrt(2.0),
+      quantile_se(0.9, ces_test::normal_pdf(1.2815515655446004 * std::sqrt(2.0), 0.0, 2.0)));
 }
 
 TEST_CASE("products of independent samples", "[statistics]") {

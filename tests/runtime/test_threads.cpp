@@ -35,10 +35,10 @@ outcome run_with(std::size_t n_threads) {
   const prob<double> x = NORMAL1D(1.0, 0.5);
   const prob<double> theta = UNIFORM1D(0.0, M_PI);
   outcome o;
-  o.a = (x + theta).values();         // combine, split at the offset's wrap
-  o.b = (x * cos(theta)).values();    // map, then combine
+  o.a = (x + theta).values();      // combine, split at the offset's wrap
+  o.b = (x * cos(theta)).values(); // map, then combine
   o.c = atan2(x, 2.0 * theta).values();
-  o.d = (-x / 3.0 + 1.0).values();    // unary, mixed
+  o.d = (-x / 3.0 + 1.0).values(); // unary, mixed
   o.e = (prob<int>(UNIFORM1D(0.0, 1000.0)) % 7).values();
   o.next = UNIFORM1D(0.0, 1.0).values().front();
   return o;

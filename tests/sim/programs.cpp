@@ -47,9 +47,13 @@ int drive_at(double trans, double rot) {
 }
 } // namespace
 
-int drive_straight_main() { return drive_at(MAXTRANSVEL, 0); }
+int drive_straight_main() {
+  return drive_at(MAXTRANSVEL, 0);
+}
 
-int spin_main() { return drive_at(0, MAXROTVEL); }
+int spin_main() {
+  return drive_at(0, MAXROTVEL);
+}
 
 int oracle_mail_main() {
   bind_table1_targets();

@@ -33,11 +33,13 @@ int main(int argc, char** argv) {
     } catch (const ces::time_up&) {
     }
     const std::string report = ces::finish_run();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto j = nlohmann::json::parse(report);
     const double rtf = j["sim_seconds"].get<double>() / wall;
     worst = std::min(worst, rtf);
-    std::printf("%-15s %7.0f s simulated in %6.3f s wall: %8.0fx real time  (collisions %ld, deliveries %ld/%ld)\n",
+    std::printf("%-15s %7.0f s simulated in %6.3f s wall: %8.0fx real time  (collisions %ld, "
+                "deliveries %ld/%ld)\n",
                 e.name, j["sim_seconds"].get<double>(), wall, rtf, j["collisions"].get<long>(),
                 j["deliveries_completed"].get<long>(), j["deliveries_requested"].get<long>());
   }

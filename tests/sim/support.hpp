@@ -28,7 +28,8 @@ inline struct temp_folder {
 
 inline std::string temp_path(const std::string& name) {
   if (temp_files.dir.empty())
-    temp_files.dir = std::filesystem::temp_directory_path() / ("ces_sim_tests_" + std::to_string(::getpid()));
+    temp_files.dir =
+        std::filesystem::temp_directory_path() / ("ces_sim_tests_" + std::to_string(::getpid()));
   std::filesystem::create_directories(temp_files.dir);
   return (temp_files.dir / name).string();
 }
@@ -63,7 +64,8 @@ inline ces::sim_options quiet_options(double time_limit = 0) {
 // Runs a §6 program as the program wrapper would: the default simulator, --time, --seed and
 // --report, then returns the parsed report.
 inline nlohmann::json run_program(int (*f)(), double seconds, std::uint64_t seed,
-                                  const std::string& report_name, const std::string& trace_name = "") {
+                                  const std::string& report_name,
+                                  const std::string& trace_name = "") {
   ces::seed(seed);
   ces::sim_options& o = ces::default_sim_options();
   o = {};
@@ -90,6 +92,8 @@ inline nlohmann::json deterministic_part(nlohmann::json j) {
 }
 
 // z standard errors of a proportion p from n samples.
-inline double proportion_tolerance(double p, double n, double z = 5) { return z * std::sqrt(p * (1 - p) / n) + 1e-12; }
+inline double proportion_tolerance(double p, double n, double z = 5) {
+  return z * std::sqrt(p * (1 - p) / n) + 1e-12;
+}
 
 } // namespace sim_test

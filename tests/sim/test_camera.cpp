@@ -71,7 +71,8 @@ TEST_CASE("camera: the four gesture classes are learnable, and varied") {
   double spread = 0;
   for (int g = 0; g < 4; ++g) {
     const image a = render(g, rng), b = render(g, rng);
-    for (std::size_t p = 0; p < ces::image_pixels; ++p) spread += std::fabs(a[p] - b[p]) / ces::image_pixels / 4;
+    for (std::size_t p = 0; p < ces::image_pixels; ++p)
+      spread += std::fabs(a[p] - b[p]) / ces::image_pixels / 4;
   }
   CHECK(spread > 0.05);
 }

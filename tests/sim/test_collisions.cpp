@@ -98,7 +98,8 @@ TEST_CASE("collisions: people show in the sonar as short readings") {
     sim.get_sonar(s);
     bool person_ahead = false;
     for (const auto& p : sim.people())
-      person_ahead = person_ahead || (std::fabs(p.x - 1.1) < 0.15 && p.y - 16 > 1.0 && p.y - 16 < 7.0);
+      person_ahead =
+          person_ahead || (std::fabs(p.x - 1.1) < 0.15 && p.y - 16 > 1.0 && p.y - 16 < 7.0);
     if (!person_ahead) continue;
     ++ahead;
     const double z = sim.expected_ranges()[0];
@@ -110,7 +111,8 @@ TEST_CASE("collisions: people show in the sonar as short readings") {
   CHECK(matched >= 0.85 * ahead);
 }
 
-TEST_CASE("collisions: a person held up beside a standing robot gives up, turns back and walks on") {
+TEST_CASE(
+    "collisions: a person held up beside a standing robot gives up, turns back and walks on") {
   // The robot stands 0.32 m ahead of them along their way and 0.5 m across, with the edge of
   // the people's band (x = 1.9 m) keeping them from stepping further aside: too close to pass
   // yet, so they wait; after give_up seconds they turn back, and the robot is then behind them,

@@ -23,7 +23,8 @@ TEST_CASE("sonar geometry: ranges in a square room, by hand") {
   // normal incidence from the transducer at (2 + ring cos 75, 2 + ring sin 75).
   CHECK(z[1] == Approx(2 - ring * std::sin(75 * pi / 180)).margin(1e-9));
   // Sonar 2 at 60 degrees: the nearest ray to normal is 15 degrees off it.
-  CHECK(z[2] == Approx((2 - ring * std::sin(60 * pi / 180)) / std::cos(15 * pi / 180)).margin(1e-9));
+  CHECK(z[2] ==
+        Approx((2 - ring * std::sin(60 * pi / 180)) / std::cos(15 * pi / 180)).margin(1e-9));
   // Sonar 3 at 45 degrees: the walls are at 45 degrees incidence (specular), but the central
   // ray meets the corner (4, 4), a corner reflector.
   CHECK(z[3] == Approx((2 - ring * std::cos(45 * pi / 180)) * std::sqrt(2.0)).margin(1e-9));
@@ -54,10 +55,11 @@ TEST_CASE("sonar geometry: a wall at grazing incidence reads maximum range (spec
   const double max = sim.get_world().sonar.max_range;
   CHECK(z[6] == Approx(1 - 0.26).margin(1e-9)); // the side walls, head on
   CHECK(z[18] == Approx(1 - 0.26).margin(1e-9));
-  CHECK(z[0] == max);  // the end wall is 30 m away: beyond range
-  CHECK(z[3] == max);  // 45 degrees: the whole cone strikes the walls at 30..60 degrees
-  CHECK(z[2] == max);  // 60 degrees: the nearest ray is still 45 degrees off normal
-  CHECK(z[4] == Approx((1 - 0.26 * std::cos(30 * pi / 180)) / std::cos(15 * pi / 180)).margin(1e-9));
+  CHECK(z[0] == max); // the end wall is 30 m away: beyond range
+  CHECK(z[3] == max); // 45 degrees: the whole cone strikes the walls at 30..60 degrees
+  CHECK(z[2] == max); // 60 degrees: the nearest ray is still 45 degrees off normal
+  CHECK(z[4] ==
+        Approx((1 - 0.26 * std::cos(30 * pi / 180)) / std::cos(15 * pi / 180)).margin(1e-9));
   CHECK(z[12] == max); // the end wall behind is 11 m away: beyond range
 }
 

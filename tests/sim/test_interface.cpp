@@ -59,7 +59,7 @@ TEST_CASE("interface: GETTARGET binds by the variable's name") {
   GETTARGET(&thetaTarget);
   GETTARGET(&alphaTarget);
   GETTARGET(&targetLeft);
-  GETTARGET(& targetRight);
+  GETTARGET(&targetRight);
   CHECK(xTarget == Approx(125));
   CHECK(yTarget == Approx(750));
   CHECK(thetaTarget == Approx(2.0));
@@ -138,7 +138,8 @@ TEST_CASE("interface: HORN brings a person who presses the button and GETBUTTON 
   double mean = 0;
   for (double d : delays) mean += d / delays.size();
   const double sd = (D.button_delay_max - D.button_delay_min) / std::sqrt(12.0);
-  CHECK(mean == Approx((D.button_delay_min + D.button_delay_max) / 2).margin(5 * sd / std::sqrt(200.0)));
+  CHECK(mean ==
+        Approx((D.button_delay_min + D.button_delay_max) / 2).margin(5 * sd / std::sqrt(200.0)));
   // Honks away from the delivery points, with no mail, are at the wrong location.
   CHECK(sim.stats().wrong_location == 200);
   CHECK(sim.stats().deliveries_completed == 0);
@@ -169,9 +170,11 @@ TEST_CASE("interface: when the simulated time is used up every robot call throws
 
 TEST_CASE("interface: a program that never reads a sensor still sees time pass") {
   install(quiet_options(1.0));
-  CHECK_THROWS_AS([] {
-    for (;;) SETVEL(10, 0);
-  }(), ces::time_up);
+  CHECK_THROWS_AS(
+      [] {
+        for (;;) SETVEL(10, 0);
+      }(),
+      ces::time_up);
   ces::set_robot(nullptr);
 }
 
@@ -187,7 +190,7 @@ TEST_CASE("interface: estimates reach the report through record_train and record
   GETTARGET(&alphaTarget);
   ces::record_train(alphaTarget + pi - 0.1, alphaTarget); // 0.1 rad off, modulo pi
   ces::record_train(1.0, 12345.0);                        // no GETTARGET handed this out
-  ces::record_estimate("theta", 1.5 + 2 * pi + 0.2);       // 0.2 rad off, modulo 2 pi
+  ces::record_estimate("theta", 1.5 + 2 * pi + 0.2);      // 0.2 rad off, modulo 2 pi
   const auto j = nlohmann::json::parse(sim.report_json());
   CHECK(j["position_rmse_m"].get<double>() == Approx(0.5));
   CHECK(j["alpha_rmse_rad"].get<double>() == Approx(0.1));
@@ -207,7 +210,8 @@ TEST_CASE("interface: distributions reduce to the channel's natural point estima
   bind_table1_targets();
   // alpha's samples straddle the wrap-around: the circular mean (period pi) is near 0, not pi/2.
   const double alpha[] = {0.05, 0.1, M_PI - 0.05, M_PI - 0.1};
-  CHECK(std::remainder(ces::point_estimate(ces::target_channel::alpha, alpha, {}), M_PI) == Approx(0).margin(1e-12));
+  CHECK(std::remainder(ces::point_estimate(ces::target_channel::alpha, alpha, {}), M_PI) ==
+        Approx(0).margin(1e-12));
   const double theta[] = {0.1, 2 * M_PI - 0.1}, w[] = {0.75, 0.25};
   const double t = ces::point_estimate(ces::target_channel::theta, theta, w);
   CHECK(t > 0);
@@ -287,12 +291,14 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   CHECK(status == 0);
   CHECK_FALSE(ces::has_robot());
   const auto j = nlohmann::json::parse(read_text(report));
-  for (const char* key : {"sim_seconds", "wall_seconds", "deliveries_requested", "deliveries_completed",
-                          "wrong_location", "collisions", "position_rmse_m", "delivery_error_max_m",
-                          "orientation_rmse_rad", "gesture_test_examples", "gesture_error_rate"}) {
+  for (const char* key :
+       {"sim_seconds", "wall_seconds", "deliveries_requested", "deliveries_completed",
+        "wrong_location", "collisions", "position_rmse_m", "delivery_error_max_m",
+        "orientation_rmse_rad", "gesture_test_examples", "gesture_error_rate"}) {
     INFO(key);
     REQUIRE(j.contains(key));
-    const bool no_samples = std::string(key) == "delivery_error_max_m" || std::string(key) == "orientation_rmse_rad" ||
+    const bool no_samples = std::string(key) == "delivery_error_max_m" ||
+                            std::string(key) == "orientation_rmse_rad" ||
                             std::string(key) == "gesture_error_rate";
     if (no_samples)
       CHECK(j[key].is_null()); // nothing to measure in this run: null, never a made-up number
@@ -302,7 +308,8 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   CHECK(j["sim_seconds"].get<double>() == Approx(30));
   CHECK(j["position_rmse_m"].get<double>() == Approx(0.1));
   // No temporary files are left beside the outputs.
-  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(report).parent_path()))
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(report).parent_path()))
     CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   std::istringstream lines(read_text(trace));
   std::string line;
@@ -315,7 +322,8 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
     CHECK(t["odom_pose"].size() == 3);
     CHECK(t["odom"].size() == 2);
     CHECK(t["targets"]["xTarget"].get<double>() == Approx(t["pose"][0].get<double>()).margin(0.01));
-    CHECK(t["estimates"]["x"][0].get<double>() == Approx(t["estimates"]["x"][1].get<double>() + 10));
+    CHECK(t["estimates"]["x"][0].get<double>() ==
+          Approx(t["estimates"]["x"][1].get<double>() + 10));
     CHECK(t["values"]["xSamples"].size() == 3);
     ++n;
   }
@@ -360,7 +368,8 @@ TEST_CASE("interface: the trace is put in place at the end and an unwritable one
                         Catch::Contains("No such file or directory"));
 }
 
-TEST_CASE("interface: the same seed gives the same run and the program's random stream is untouched") {
+TEST_CASE(
+    "interface: the same seed gives the same run and the program's random stream is untouched") {
   auto run = [](std::uint64_t seed) {
     ces::sim_options o = quiet_options(120);
     o.seed = seed;

@@ -37,7 +37,8 @@ TEST_CASE("sonar noise: the four parts in their proportions") {
   const double short_norm = 1 - std::exp(-lam * (z - lo));
   auto short_cdf = [&](double x) { return (1 - std::exp(-lam * (x - lo))) / short_norm; };
   const double p_hit_in = 0.7 * 0.9999366575; // P(|N(0,1)| < 4)
-  const double p_window = p_hit_in + 0.1 * (8 * sigma / range) + 0.1 * (1 - short_cdf(z - 4 * sigma));
+  const double p_window =
+      p_hit_in + 0.1 * (8 * sigma / range) + 0.1 * (1 - short_cdf(z - 4 * sigma));
   const double p_below = 0.1 * ((z - 4 * sigma - lo) / range) + 0.1 * short_cdf(z - 4 * sigma);
   const double p_above = 0.1 * ((hi - z - 4 * sigma) / range);
   CHECK(at_max / double(n) == Approx(0.1).margin(proportion_tolerance(0.1, n)));

@@ -42,8 +42,8 @@ TEST_CASE("odometry: straight driving, translation scale, noise and heading drif
     residual.add(r.transl / 100 - trans_true * bias.trans_scale);
     rotation.add(r.rotation);
   }
-  const double s_trans = std::sqrt(O.alpha3) * trans_true;       // per reading, m
-  const double s_rot = std::sqrt(2 * O.alpha2) * trans_true;     // rot1 and rot2, rad
+  const double s_trans = std::sqrt(O.alpha3) * trans_true;   // per reading, m
+  const double s_rot = std::sqrt(2 * O.alpha2) * trans_true; // rot1 and rot2, rad
   CHECK(ratio.mean() == Approx(bias.trans_scale).margin(5 * std::sqrt(O.alpha3) / std::sqrt(n)));
   CHECK(std::sqrt(residual.var()) == Approx(s_trans).epsilon(5 * std::sqrt(0.5 / n)));
   CHECK(rotation.mean() == Approx(bias.drift_per_m * trans_true).margin(5 * s_rot / std::sqrt(n)));
@@ -77,7 +77,8 @@ TEST_CASE("odometry: rotation in place, rotation scale and noise") {
   CHECK(std::fabs(bias.rot_scale - 1) >= 0.5 * O.rot_bias);
 }
 
-TEST_CASE("odometry: a still robot reads no motion and GETODOM sums the readings since the last call") {
+TEST_CASE(
+    "odometry: a still robot reads no motion and GETODOM sums the readings since the last call") {
   ces::simulator sim(world_with_walls(big_room), quiet_options());
   sim.set_pose({0, 0, 0});
   for (int i = 0; i < 5; ++i) {

@@ -43,7 +43,8 @@ TEST_CASE("programs: the same seed gives the same report, another seed another")
 }
 
 TEST_CASE("programs: Table 1's scheduler on the teacher's ground truth delivers the mail") {
-  const auto j = run_program(sim_programs::oracle_mail_main, 1200, 3, "oracle.json", "oracle_trace.jsonl");
+  const auto j =
+      run_program(sim_programs::oracle_mail_main, 1200, 3, "oracle.json", "oracle_trace.jsonl");
   INFO(j.dump(2));
   CHECK(j["deliveries_requested"].get<long>() >= 8);
   CHECK(j["deliveries_completed"].get<long>() >= 8);

@@ -34,7 +34,8 @@ TEST_CASE("interface: Table 1's robot calls with prob<> values") {
     for (;;) {
       GETSONAR(scan);
       GETODOM(&odometryData);
-      probTransl = prob<double>(odometryData.transl) + ces::NORMAL1D(0.0, 0.1 * std::fabs(odometryData.transl));
+      probTransl = prob<double>(odometryData.transl) +
+                   ces::NORMAL1D(0.0, 0.1 * std::fabs(odometryData.transl));
       y = y + probTransl * sin(theta);
       SETVEL(transVel, rotVel); // prob<double> converts to its expectation
       GETTARGET(&yTarget);      // a prob<> target: the point mass at the truth

@@ -27,25 +27,29 @@ TEST_CASE("world: the built-in corridor's size and features") {
     }
   CHECK(ymax - ymin >= 20); // tens of metres long
   CHECK(w.robot.radius * 2 == Approx(0.52));
-  CHECK(w.sonar.max_range * 100 > 300 * 2); // Table 1's "no wall" test at 300 cm stays meaningful
+  CHECK(w.sonar.max_range * 100 > 300 * 2);   // Table 1's "no wall" test at 300 cm stays meaningful
   CHECK(w.timing.scan_period == Approx(0.5)); // about 2 Hz, as the paper's trace
 }
 
 TEST_CASE("world: unknown keys, missing keys and bad values are refused with their names") {
-  const std::string base = R"("walls": [[[0,0],[1,0]]], "home": {"x":0,"y":0,"theta":0}, "a": [0,1], "b": [0,2])";
+  const std::string base =
+      R"("walls": [[[0,0],[1,0]]], "home": {"x":0,"y":0,"theta":0}, "a": [0,1], "b": [0,2])";
   CHECK_NOTHROW(ces::parse_world("{" + base + "}"));
-  CHECK_THROWS_WITH(ces::parse_world("{" + base + R"(, "colour": 3})"), Catch::Contains("'colour' is not a known key"));
+  CHECK_THROWS_WITH(ces::parse_world("{" + base + R"(, "colour": 3})"),
+                    Catch::Contains("'colour' is not a known key"));
   CHECK_THROWS_WITH(ces::parse_world("{" + base + R"(, "sonar": {"rayz": 3}})"),
                     Catch::Contains("'sonar.rayz' is not a known key"));
   CHECK_THROWS_WITH(ces::parse_world(R"({"walls": [[[0,0],[1,0]]], "a": [0,1], "b": [0,2]})"),
                     Catch::Contains("'home' is missing"));
   CHECK_THROWS_WITH(ces::parse_world("{" + base + R"(, "sonar": {"z_max": 2}})"),
                     Catch::Contains("'sonar.z_max' is 2, must be in [0, 1]"));
-  CHECK_THROWS_WITH(ces::parse_world("{" + base + R"(, "timing": {"tick": 0.05, "scan_period": 0.52}})"),
-                    Catch::Contains("whole multiple"));
+  CHECK_THROWS_WITH(
+      ces::parse_world("{" + base + R"(, "timing": {"tick": 0.05, "scan_period": 0.52}})"),
+      Catch::Contains("whole multiple"));
   CHECK_THROWS_WITH(ces::parse_world("{\"walls\": [[[0,0]]]}"), Catch::Contains("walls[0]"));
   CHECK_THROWS_WITH(ces::parse_world("{ nope"), Catch::Contains("not valid JSON"));
-  CHECK_THROWS_WITH(ces::load_world("/nonexistent/world.json"), Catch::Contains("/nonexistent/world.json"));
+  CHECK_THROWS_WITH(ces::load_world("/nonexistent/world.json"),
+                    Catch::Contains("/nonexistent/world.json"));
 }
 
 TEST_CASE("world: another world runs through the same interface") {

@@ -49,10 +49,10 @@ enum class Severity { Note, Warning, Error, Fatal };
 struct Diagnostic {
   Severity severity = Severity::Error;
   std::string message;
-  std::string file;        // empty: no location
-  unsigned line = 0;       // 0: no line
+  std::string file;  // empty: no location
+  unsigned line = 0; // 0: no line
   unsigned column = 0;
-  std::string sourceLine;  // the text of `line`, for the caret display
+  std::string sourceLine; // the text of `line`, for the caret display
 };
 
 // Clang's format: `file:LINE:COL: error: message`, then the source line and a caret.
@@ -63,27 +63,27 @@ bool hasErrors(const std::vector<Diagnostic>& ds);
 // ---- the lexer pass ----
 struct HeaderName {
   std::string name;
-  std::size_t offset = 0;  // in the .ces text
+  std::size_t offset = 0; // in the .ces text
 };
 
 struct ProblockInfo {
-  std::string keyword;               // "problock" or "probloop"
+  std::string keyword; // "problock" or "probloop"
   std::size_t keywordOffset = 0;
-  std::vector<HeaderName> inputs;    // as written
+  std::vector<HeaderName> inputs; // as written
   std::vector<HeaderName> outputs;
-  std::size_t openBrace = 0;         // offset of the body's '{'
-  std::size_t closeBrace = 0;        // offset of the body's '}'
-  int parent = -1;                   // index of the enclosing problock, -1 at top level
+  std::size_t openBrace = 0;  // offset of the body's '{'
+  std::size_t closeBrace = 0; // offset of the body's '}'
+  int parent = -1;            // index of the enclosing problock, -1 at top level
 };
 
 struct MainInfo {
   bool found = false;
-  std::size_t nameOffset = 0;        // offset of `main`
-  bool needsReturnType = false;      // the paper's `main(){`: cesc adds `int`
-  bool hasParameters = false;        // int main(int argc, char** argv)
+  std::size_t nameOffset = 0;   // offset of `main`
+  bool needsReturnType = false; // the paper's `main(){`: cesc adds `int`
+  bool hasParameters = false;   // int main(int argc, char** argv)
   bool hasBody = false;
-  std::size_t closeBrace = 0;        // offset of the body's '}'
-  std::size_t lastTokenEnd = 0;      // end of the last token before that '}'
+  std::size_t closeBrace = 0;   // offset of the body's '}'
+  std::size_t lastTokenEnd = 0; // end of the last token before that '}'
 };
 
 struct LocatedMessage {
@@ -93,7 +93,7 @@ struct LocatedMessage {
 };
 
 struct LexResult {
-  std::vector<ProblockInfo> problocks;  // in source order (outer before inner)
+  std::vector<ProblockInfo> problocks; // in source order (outer before inner)
   MainInfo main;
   std::vector<LocatedMessage> messages;
   bool ok() const;
@@ -105,8 +105,8 @@ LexResult lexPass(std::string_view text);
 // ---- the emitter ----
 struct Piece {
   std::string text;
-  bool copied = false;       // text is the .ces text at `origin` (maps byte for byte)
-  std::size_t origin = 0;    // copied: where the text comes from; otherwise the anchor offset
+  bool copied = false;    // text is the .ces text at `origin` (maps byte for byte)
+  std::size_t origin = 0; // copied: where the text comes from; otherwise the anchor offset
 };
 
 // Where an insertion goes among the other insertions at the same .ces offset (increasing).
@@ -129,9 +129,9 @@ struct Edit {
 
 struct EmitOptions {
   bool lineDirectives = true;
-  std::string lineFileName;  // the name written into #line directives
-  std::string prelude;       // text before the program (without the #line)
-  std::string epilogue;      // text after it
+  std::string lineFileName; // the name written into #line directives
+  std::string prelude;      // text before the program (without the #line)
+  std::string epilogue;     // text after it
 };
 
 struct Segment {
@@ -143,8 +143,8 @@ struct Segment {
 
 struct Emitted {
   std::string text;
-  std::vector<Segment> segments;                     // sorted by gen
-  std::vector<std::vector<std::size_t>> pieceOffsets;  // per edit (input order), per piece
+  std::vector<Segment> segments;                      // sorted by gen
+  std::vector<std::vector<std::size_t>> pieceOffsets; // per edit (input order), per piece
   // The .ces offset a generated offset comes from (npos for the prelude/epilogue).
   std::size_t toOrigin(std::size_t gen) const;
   // Whether a generated offset lies in text copied from the .ces file.
@@ -160,18 +160,18 @@ inline constexpr const char* kUserMain = "ces_user_main";
 // the index in the result of problock i's header edit (its end edit follows it).
 struct LexEdits {
   std::vector<Edit> edits;
-  std::vector<std::size_t> headerEdit;  // per problock
+  std::vector<std::size_t> headerEdit; // per problock
   // piece indices inside a header edit
   struct HeaderPieces {
-    std::vector<std::size_t> inputNames;   // in ::ces::inputs(...), per emitted input
-    std::vector<std::size_t> outputNames;  // in ::ces::outputs(...)
+    std::vector<std::size_t> inputNames;  // in ::ces::inputs(...), per emitted input
+    std::vector<std::size_t> outputNames; // in ::ces::outputs(...)
     std::vector<std::string> inputNameText;
     std::vector<std::string> outputNameText;
-    std::size_t lambda = 0;                // the lambda's '['
-    std::size_t brace = 0;                 // the body's '{'
+    std::size_t lambda = 0; // the lambda's '['
+    std::size_t brace = 0;  // the body's '{'
   };
   std::vector<HeaderPieces> pieces;
-  std::vector<std::size_t> endEdit;        // per problock: the edit of its '}'
+  std::vector<std::size_t> endEdit; // per problock: the edit of its '}'
 };
 // `userMain` is the name the program's main is given (kUserMain unless Options::entry says).
 LexEdits makeLexEdits(const SourceText& src, const LexResult& lex,
@@ -184,11 +184,11 @@ struct Options {
   // main becomes that function and no main is emitted, so a host (a test, a benchmark, a robot
   // framework) links the program in and runs it itself. Must be an identifier other than main.
   std::string entry;
-  bool semantic = true;                 // false: lexer pass only (no lifting, no type checks)
-  std::vector<std::string> extraArgs;   // compiler arguments after `--`
-  std::string runtimeInclude;           // empty: found automatically
-  std::string resourceDir;              // empty: found automatically
-  std::string executablePath;           // argv[0] resolved, for finding an installed tree
+  bool semantic = true;               // false: lexer pass only (no lifting, no type checks)
+  std::vector<std::string> extraArgs; // compiler arguments after `--`
+  std::string runtimeInclude;         // empty: found automatically
+  std::string resourceDir;            // empty: found automatically
+  std::string executablePath;         // argv[0] resolved, for finding an installed tree
 };
 
 struct Result {

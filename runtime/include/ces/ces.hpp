@@ -15,7 +15,7 @@
 #include <ces/ops.hpp>
 #include <ces/prob.hpp>
 #include <ces/problock.hpp>
+#include <ces/program.hpp>
 #include <ces/robot.hpp>
 #include <ces/tracked.hpp>
 #include <ces/train.hpp>
-#include <ces/program.hpp>

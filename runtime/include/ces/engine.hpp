@@ -33,9 +33,9 @@
 namespace ces::detail {
 
 struct source_desc {
-  std::size_t n = 1;                // atoms or samples
+  std::size_t n = 1; // atoms or samples
   bool exact = true;
-  const double* weights = nullptr;  // null: all equal
+  const double* weights = nullptr; // null: all equal
 };
 
 // How one source is read in a sampled plan (filled by plan_samples()).
@@ -44,12 +44,14 @@ struct source_access {
 
   std::size_t at(std::size_t k) const {
     switch (kind_) {
-    case kind::constant: return 0;
+    case kind::constant:
+      return 0;
     case kind::linear: {
       std::size_t j = k + offset_;
       return j >= n_ ? j - n_ : j;
     }
-    case kind::indexed: return index_[k];
+    case kind::indexed:
+      return index_[k];
     }
     return 0;
   }

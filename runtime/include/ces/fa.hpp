@@ -1,8 +1,8 @@
 // fa<In, Out>: a function approximator used like a function (paper §3.1, spec §5).
 //
 //   fa<std::vector<double>, prob<double>> net(twoLayerNeuronet, 24, 1, 6);  // paper §3.1 form
-//   fa<std::vector<double>, prob<int>> netLeft(twoLayerNeuronet, 5);        // Table 1: dims inferred
-//   prob<double> alpha = net.eval(scan) * M_PI;
+//   fa<std::vector<double>, prob<int>> netLeft(twoLayerNeuronet, 5);        // Table 1: dims
+//   inferred prob<double> alpha = net.eval(scan) * M_PI;
 //
 // Outputs:
 //   * double / std::vector<double> — deterministic (the raw outputs);
@@ -53,7 +53,8 @@ public:
   fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args);
   // A user kind: made by `make` once the sizes are known (in = 0: inferred at the first eval;
   // out_dim = 0: the output type's default).
-  fa_core(const char* name, output out, approximator_factory make, std::size_t in, std::size_t out_dim);
+  fa_core(const char* name, output out, approximator_factory make, std::size_t in,
+          std::size_t out_dim);
   // A user kind, ready made: the sizes are the model's.
   fa_core(const char* name, output out, std::unique_ptr<approximator> model);
   fa_core(const fa_core&) = delete;
@@ -157,12 +158,12 @@ class fa {
 
 public:
   template <class... Sizes>
-    requires(std::is_convertible_v<Sizes, std::size_t> && ...)
-  explicit fa(approximator_kind kind, Sizes... sizes)
+  requires(std::is_convertible_v<Sizes, std::size_t>&&...) explicit fa(approximator_kind kind,
+                                                                       Sizes... sizes)
       : core_(nullptr, detail::fa_output_kind<Out>::value, kind, {std::size_t(sizes)...}) {}
   template <class... Sizes>
-    requires(std::is_convertible_v<Sizes, std::size_t> && ...)
-  fa(fa_name name, approximator_kind kind, Sizes... sizes)
+  requires(std::is_convertible_v<Sizes, std::size_t>&&...)
+      fa(fa_name name, approximator_kind kind, Sizes... sizes)
       : core_(name.name, detail::fa_output_kind<Out>::value, kind, {std::size_t(sizes)...}) {}
   // A user-defined kind (docs/learning.md, "Adding a kind"): a factory called with the input
   // size and the number of raw outputs, with the sizes given or (Table 1 form) inferred...
@@ -192,14 +193,12 @@ public:
   }
   Out eval(double in) { return eval_raw(&in, 1); }
   // A prob<> input, per draw.
-  Out eval(const prob<std::vector<double>>& in)
-    requires(prob_input && !std::is_same_v<Out, double> && !std::is_same_v<Out, std::vector<double>>)
-  {
+  Out eval(const prob<std::vector<double>>& in) requires(
+      prob_input && !std::is_same_v<Out, double> && !std::is_same_v<Out, std::vector<double>>) {
     return eval_prob(in);
   }
-  Out eval(const prob<double>& in)
-    requires(prob_input && !std::is_same_v<Out, double> && !std::is_same_v<Out, std::vector<double>>)
-  {
+  Out eval(const prob<double>& in) requires(prob_input && !std::is_same_v<Out, double> &&
+                                            !std::is_same_v<Out, std::vector<double>>) {
     return eval_prob(in);
   }
 

@@ -47,8 +47,8 @@ struct fmt::formatter<ces::prob<T>> {
       return fmt::format_to(out, "{{mean: {:.6g}, sd: {:.6g}, samples: {}}}", ces::mean(x),
                             ces::stddev(x), x.size());
     else if constexpr (std::is_same_v<T, std::vector<double>>)
-      return fmt::format_to(out, "{{mean: [{:.6g}], samples: {}}}",
-                            fmt::join(ces::mean(x), ", "), x.size());
+      return fmt::format_to(out, "{{mean: [{:.6g}], samples: {}}}", fmt::join(ces::mean(x), ", "),
+                            x.size());
     else
       return fmt::format_to(out, "{{samples: {}}}", x.size());
   }

@@ -4,8 +4,9 @@
 // ---------------
 // A value carries, per sample (or exact atom) i, its *score*: the gradient of the log
 // probability of the random choices that put sample i where it is, with respect to the
-// parameters of every approximator that influenced it (../shared/spec/learning-notes.md). Scores pass through
-// code that is not differentiable — branches, integer maths — which is the paper's §3.3 point.
+// parameters of every approximator that influenced it (../shared/spec/learning-notes.md). Scores
+// pass through code that is not differentiable — branches, integer maths — which is the paper's
+// §3.3 point.
 //
 // Scores are kept factored, never as N x P numbers: an approximator evaluation records the
 // inputs it saw (fa_record); a score_part gives each sample K coefficients on that record's raw
@@ -49,8 +50,8 @@ struct fa_state {
   // files as the entry "<name>:inputs"); null for a user's kind.
   approximator* inputs = nullptr;
   std::unique_ptr<optimizer> opt;
-  std::vector<double> pending;  // gradient accumulated during one train() call
-  double learning_rate = 1e-3;  // config().learning_rate when the fa is made
+  std::vector<double> pending; // gradient accumulated during one train() call
+  double learning_rate = 1e-3; // config().learning_rate when the fa is made
 };
 
 // Evaluation order: each record gets the next number, so that when a value carries more parts
@@ -74,10 +75,10 @@ struct score_part {
   std::shared_ptr<const fa_record> rec;
   std::size_t k = 0;                                           // coefficients per row
   std::shared_ptr<const std::vector<double>> table;            // rows x k
-  std::shared_ptr<const std::vector<std::uint32_t>> table_row;  // rows (or null)
-  std::vector<std::uint32_t> pick;                              // n entries
+  std::shared_ptr<const std::vector<std::uint32_t>> table_row; // rows (or null)
+  std::vector<std::uint32_t> pick;                             // n entries
   double scale = 1.0;
-  unsigned age = 0;                                             // Bayes updates carried through
+  unsigned age = 0; // Bayes updates carried through
 };
 
 struct sample_scores {
@@ -114,7 +115,7 @@ void apply_pending_gradients();
 // Outside training mode: record |error| of a value against its target under a label.
 void record_error(const std::string& label, double error);
 
-bool want_scores();  // training mode on: operations should carry scores
+bool want_scores(); // training mode on: operations should carry scores
 
 // Hands a trained value and its target to the robot's report (ces::record_train, robot.hpp):
 // values and weights (empty: equal) of the value's atoms or samples, in both modes.

@@ -90,7 +90,7 @@ scores_ptr matched_atom_scores(const prob<T>& base, const std::vector<std::uint3
 template <class T>
 prob<T> multiply_by_mass(const prob<T>& x, const prob<T>& y) {
   const bool x_exact = x.is_exact();
-  const prob<T>& base = x_exact || !y.is_exact() ? x : y;  // whose values the result keeps
+  const prob<T>& base = x_exact || !y.is_exact() ? x : y; // whose values the result keeps
   const prob<T>& other = &base == &x ? y : x;
   std::vector<double> w = empirical_mass_at(other, base.values());
   for (std::size_t i = 0; i < w.size(); ++i) w[i] *= base.weight(i);
@@ -150,8 +150,7 @@ void truncate_sampled(prob<T>& x, double eps) {
     merged.truncate(eps);
     // Back to N samples drawn from what is left; each keeps its atom's score.
     const std::size_t n = sample_count();
-    const auto idx = resample_indices(merged.weights().empty() ? nullptr : merged.weights().data(),
-                                      merged.size(), n);
+    const auto idx = resample_indices(merged.weights_or_null(), merged.size(), n);
     std::vector<T> out;
     out.reserve(n);
     for (auto i : idx) out.push_back(merged.values()[i]);

@@ -14,19 +14,21 @@
 namespace ces {
 
 namespace detail {
-std::size_t draw_index(const double* weights, std::size_t n);  // weights null: uniform
+std::size_t draw_index(const double* weights, std::size_t n); // weights null: uniform
 [[noreturn]] void throw_bad_quantile(double q);
 } // namespace detail
 
 template <class T>
-  requires std::is_arithmetic_v<T>
+requires std::is_arithmetic_v<T>
 double mean(const prob<T>& x) {
   return x.expectation();
 }
-inline std::vector<double> mean(const prob<std::vector<double>>& x) { return x.expectation_vector(); }
+inline std::vector<double> mean(const prob<std::vector<double>>& x) {
+  return x.expectation_vector();
+}
 
 template <class T>
-  requires std::is_arithmetic_v<T>
+requires std::is_arithmetic_v<T>
 double variance(const prob<T>& x) {
   const double m = x.expectation();
   double s = 0.0;
@@ -38,7 +40,7 @@ double variance(const prob<T>& x) {
 }
 
 template <class T>
-  requires std::is_arithmetic_v<T>
+requires std::is_arithmetic_v<T>
 double stddev(const prob<T>& x) {
   return std::sqrt(variance(x));
 }
@@ -53,7 +55,7 @@ inline double P(const prob<bool>& b) {
 
 // mass(x, v): P(x == v).
 template <class T>
-  requires std::equality_comparable<T>
+requires std::equality_comparable<T>
 double mass(const prob<T>& x, const std::type_identity_t<T>& v) {
   double p = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i)
@@ -76,8 +78,7 @@ std::vector<std::pair<T, double>> support(const prob<T>& x) {
 
 // quantile(x, q): the smallest value whose cumulative probability reaches q, q in [0, 1].
 template <class T>
-  requires std::totally_ordered<T>
-T quantile(const prob<T>& x, double q) {
+requires std::totally_ordered<T> T quantile(const prob<T>& x, double q) {
   if (!(q >= 0.0 && q <= 1.0)) detail::throw_bad_quantile(q);
   std::vector<std::size_t> order(x.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -94,8 +95,7 @@ T quantile(const prob<T>& x, double q) {
 // sample(x): one draw.
 template <class T>
 T sample(const prob<T>& x) {
-  const auto& w = x.weights();
-  return x.values()[detail::draw_index(w.empty() ? nullptr : w.data(), x.size())];
+  return x.values()[detail::draw_index(x.weights_or_null(), x.size())];
 }
 
 } // namespace ces

@@ -37,11 +37,11 @@ using combine_result_t = std::remove_cvref_t<std::invoke_result_t<F&, const T&, 
 // effects: its sample loop may be split among threads. (A user type's operator might count its
 // calls or draw.)
 template <class T, class U>
-inline constexpr bool pure_operands_v = std::is_arithmetic_v<T> && std::is_arithmetic_v<U>;
+inline constexpr bool pure_operands_v = std::is_arithmetic_v<T>&& std::is_arithmetic_v<U>;
 // ... and whose results can be written from several threads: not bool, which std::vector packs
 // into shared words.
 template <bool Pure, class R>
-inline constexpr bool split_v = Pure && std::is_arithmetic_v<R> && !std::is_same_v<R, bool>;
+inline constexpr bool split_v = Pure&& std::is_arithmetic_v<R> && !std::is_same_v<R, bool>;
 
 // Runs body(begin, end) over [0, n), in chunks on several threads when Split; body returns
 // whether it produced a NaN, and so does this.
@@ -123,8 +123,9 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
     scores_ptr scores;
     if (x.scores() || y.scores()) {
       const std::size_t ny = y.size();
-      scores = joint_scores({&x.scores(), &y.scores()}, out.size(),
-                            [ny](std::size_t j, std::size_t k) { return j == 0 ? k / ny : k % ny; });
+      scores =
+          joint_scores({&x.scores(), &y.scores()}, out.size(),
+                       [ny](std::size_t j, std::size_t k) { return j == 0 ? k / ny : k % ny; });
     }
     return prob<R>::from_weighted_atoms(std::move(out), std::move(p), std::move(scores));
   }
@@ -149,7 +150,8 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
   } else {
     nan_seen = sample_loop<split_v<Pure, R>>(n, [&](std::size_t lo, std::size_t hi) {
       bool nan = false;
-      for (std::size_t k = lo; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[a.at(k)], yv[b.at(k)]));
+      for (std::size_t k = lo; k < hi; ++k)
+        nan |= is_nan_value(out[k] = f(xv[a.at(k)], yv[b.at(k)]));
       return nan;
     });
   }
@@ -170,37 +172,49 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
 // A plain operand of a mixed operation: anything but a prob<> or a stream (so that
 // `std::cout << x` prints x instead of shifting the stream into its values).
 template <class X>
-concept stream_like = requires(X& s) { s.rdbuf(); };
+concept stream_like = requires(X& s) {
+  s.rdbuf();
+};
 template <class X>
 inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::remove_cvref_t<X>>;
 
 } // namespace detail
 
 // ---- binary operators: prob o prob, prob o plain, plain o prob ----
-#define CES_DETAIL_BINARY_OPERATOR(OP, CHECK)                                                    \
-  template <class T, class U>                                                                    \
-    requires requires(const T& a, const U& b) { a OP b; }                                        \
-  auto operator OP(const prob<T>& x, const prob<U>& y) {                                         \
-    return detail::combine<detail::pure_operands_v<T, U>>(                                       \
-        x, y, [](const T& a, const U& b) { CHECK; return a OP b; });                             \
-  }                                                                                              \
-  template <class T, class U>                                                                    \
-    requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { a OP b; })      \
-  auto operator OP(const prob<T>& x, const U& c) {                                               \
-    return detail::map<detail::pure_operands_v<T, U>>(                                           \
-        x, [&c](const T& a) { const U& b = c; CHECK; return a OP b; });                          \
-  }                                                                                              \
-  template <class T, class U>                                                                    \
-    requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { a OP b; })      \
-  auto operator OP(const T& c, const prob<U>& y) {                                               \
-    return detail::map<detail::pure_operands_v<T, U>>(                                           \
-        y, [&c](const U& b) { const T& a = c; CHECK; return a OP b; });                          \
+#define CES_DETAIL_BINARY_OPERATOR(OP, CHECK)                                                      \
+  template <class T, class U>                                                                      \
+  requires requires(const T& a, const U& b) {                                                      \
+    a OP b;                                                                                        \
+  }                                                                                                \
+  auto operator OP(const prob<T>& x, const prob<U>& y) {                                           \
+    return detail::combine<detail::pure_operands_v<T, U>>(x, y, [](const T& a, const U& b) {       \
+      CHECK;                                                                                       \
+      return a OP b;                                                                               \
+    });                                                                                            \
+  }                                                                                                \
+  template <class T, class U>                                                                      \
+  requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { a OP b; }) auto     \
+  operator OP(const prob<T>& x, const U& c) {                                                      \
+    return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) {                        \
+      const U& b = c;                                                                              \
+      CHECK;                                                                                       \
+      return a OP b;                                                                               \
+    });                                                                                            \
+  }                                                                                                \
+  template <class T, class U>                                                                      \
+  requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { a OP b; }) auto     \
+  operator OP(const T& c, const prob<U>& y) {                                                      \
+    return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) {                        \
+      const T& a = c;                                                                              \
+      CHECK;                                                                                       \
+      return a OP b;                                                                               \
+    });                                                                                            \
   }
 
 #define CES_DETAIL_NO_CHECK (void)0
 // Integer division and remainder by zero are undefined in C++; here they are an error.
-#define CES_DETAIL_INT_DIVISOR_CHECK(OPNAME)                                                     \
-  if constexpr (std::is_integral_v<std::remove_cvref_t<decltype(b)>>)                            \
+#define CES_DETAIL_INT_DIVISOR_CHECK(OPNAME)                                                       \
+  if constexpr (std::is_integral_v<std::remove_cvref_t<decltype(b)>>)                              \
     if (b == 0) detail::throw_division_by_zero(OPNAME)
 
 CES_DETAIL_BINARY_OPERATOR(+, CES_DETAIL_NO_CHECK)
@@ -226,11 +240,13 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
 #undef CES_DETAIL_BINARY_OPERATOR
 
 // ---- unary operators ----
-#define CES_DETAIL_UNARY_OPERATOR(OP)                                                            \
-  template <class T>                                                                             \
-    requires requires(const T& a) { OP a; }                                                      \
-  auto operator OP(const prob<T>& x) {                                                           \
-    return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });       \
+#define CES_DETAIL_UNARY_OPERATOR(OP)                                                              \
+  template <class T>                                                                               \
+  requires requires(const T& a) {                                                                  \
+    OP a;                                                                                          \
+  }                                                                                                \
+  auto operator OP(const prob<T>& x) {                                                             \
+    return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });         \
   }
 CES_DETAIL_UNARY_OPERATOR(-)
 CES_DETAIL_UNARY_OPERATOR(+)
@@ -239,12 +255,14 @@ CES_DETAIL_UNARY_OPERATOR(~)
 #undef CES_DETAIL_UNARY_OPERATOR
 
 // ---- compound assignment: x op= y is x = x op y, converted back to prob<T> ----
-#define CES_DETAIL_COMPOUND_ASSIGNMENT(OPEQ, OP)                                                 \
-  template <class T, class Y>                                                                    \
-    requires requires(const prob<T>& a, const Y& b) { a OP b; }                                  \
-  prob<T>& operator OPEQ(prob<T>& x, const Y& y) {                                               \
-    x = prob<T>(x OP y);                                                                         \
-    return x;                                                                                    \
+#define CES_DETAIL_COMPOUND_ASSIGNMENT(OPEQ, OP)                                                   \
+  template <class T, class Y>                                                                      \
+  requires requires(const prob<T>& a, const Y& b) {                                                \
+    a OP b;                                                                                        \
+  }                                                                                                \
+  prob<T>& operator OPEQ(prob<T>& x, const Y& y) {                                                 \
+    x = prob<T>(x OP y);                                                                           \
+    return x;                                                                                      \
   }
 CES_DETAIL_COMPOUND_ASSIGNMENT(+=, +)
 CES_DETAIL_COMPOUND_ASSIGNMENT(-=, -)
@@ -281,10 +299,12 @@ prob<T> operator--(prob<T>& x, int) {
 
 // ---- lifted <cmath> functions ----
 // Found by argument-dependent lookup, so `cos(theta)` works on a prob<double> as written.
-#define CES_DETAIL_LIFT_UNARY(NAME)                                                              \
-  template <class T>                                                                             \
-    requires requires(const T& a) { std::NAME(a); }                                              \
-  auto NAME(const prob<T>& x) {                                                                  \
+#define CES_DETAIL_LIFT_UNARY(NAME)                                                                \
+  template <class T>                                                                               \
+  requires requires(const T& a) {                                                                  \
+    std::NAME(a);                                                                                  \
+  }                                                                                                \
+  auto NAME(const prob<T>& x) {                                                                    \
     return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return std::NAME(a); }); \
   }
 CES_DETAIL_LIFT_UNARY(sin)
@@ -304,22 +324,24 @@ CES_DETAIL_LIFT_UNARY(ceil)
 CES_DETAIL_LIFT_UNARY(round)
 #undef CES_DETAIL_LIFT_UNARY
 
-#define CES_DETAIL_LIFT_BINARY(NAME, FN)                                                         \
-  template <class T, class U>                                                                    \
-    requires requires(const T& a, const U& b) { FN(a, b); }                                      \
-  auto NAME(const prob<T>& x, const prob<U>& y) {                                                \
-    return detail::combine<detail::pure_operands_v<T, U>>(                                       \
-        x, y, [](const T& a, const U& b) { return FN(a, b); });                                  \
-  }                                                                                              \
-  template <class T, class U>                                                                    \
-    requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { FN(a, b); })    \
-  auto NAME(const prob<T>& x, const U& c) {                                                      \
-    return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) { return FN(a, c); }); \
-  }                                                                                              \
-  template <class T, class U>                                                                    \
-    requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { FN(a, b); })    \
-  auto NAME(const T& c, const prob<U>& y) {                                                      \
-    return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) { return FN(c, b); }); \
+#define CES_DETAIL_LIFT_BINARY(NAME, FN)                                                           \
+  template <class T, class U>                                                                      \
+  requires requires(const T& a, const U& b) {                                                      \
+    FN(a, b);                                                                                      \
+  }                                                                                                \
+  auto NAME(const prob<T>& x, const prob<U>& y) {                                                  \
+    return detail::combine<detail::pure_operands_v<T, U>>(                                         \
+        x, y, [](const T& a, const U& b) { return FN(a, b); });                                    \
+  }                                                                                                \
+  template <class T, class U>                                                                      \
+  requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { FN(a, b); }) auto   \
+  NAME(const prob<T>& x, const U& c) {                                                             \
+    return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) { return FN(a, c); });   \
+  }                                                                                                \
+  template <class T, class U>                                                                      \
+  requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { FN(a, b); }) auto   \
+  NAME(const T& c, const prob<U>& y) {                                                             \
+    return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) { return FN(c, b); });   \
   }
 
 namespace detail {

@@ -211,9 +211,10 @@ public:
   // A constructor's arguments construct one T: prob<std::vector<double>> v(2) is the point
   // mass at a vector of two zeros.
   template <class A0, class... A>
-    requires(std::constructible_from<T, A0, A...> &&
-             (sizeof...(A) > 0 || (!std::is_convertible_v<A0, T> && !is_prob_v<A0>)))
-  explicit prob(A0&& a0, A&&... a) : values_{} {
+  requires(std::constructible_from<T, A0, A...> &&
+           (sizeof...(A) > 0 ||
+            (!std::is_convertible_v<A0, T> && !is_prob_v<A0>))) explicit prob(A0&& a0, A&&... a)
+      : values_{} {
     values_.emplace_back(std::forward<A0>(a0), std::forward<A>(a)...);
   }
 
@@ -223,8 +224,8 @@ public:
 
   // prob<int> -> prob<double> and similar value conversions, atom by atom.
   template <class U>
-    requires(!std::same_as<U, T> && std::convertible_to<const U&, T>)
-  prob(const prob<U>& other) : weights_(other.weights()), exact_(other.is_exact()) {
+  requires(!std::same_as<U, T> && std::convertible_to<const U&, T>) prob(const prob<U>& other)
+      : weights_(other.weights()), exact_(other.is_exact()) {
     values_.reserve(other.size());
     for (const U& u : other.values()) values_.push_back(static_cast<T>(u));
     if (exact_ && values_.size() > 1) {
@@ -331,43 +332,39 @@ public:
 
   // ---- back to plain values (spec §1): the expectation, computed in double ----
   template <class U>
-    requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::is_arithmetic_v<T> &&
-             !std::same_as<T, bool>)
+  requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::is_arithmetic_v<T> &&
+           !std::same_as<T, bool>)
   operator U() const {
     return static_cast<U>(expectation());
   }
   // prob<bool> converts only explicitly (double(cond) is P(cond)); never to bool, so that
   // `if (cond)` on a probabilistic condition cannot silently decide.
   template <class U>
-    requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::same_as<T, bool>)
-  explicit operator U() const {
+  requires(std::is_arithmetic_v<U> && !std::same_as<U, bool> && std::same_as<T, bool>) explicit
+  operator U() const {
     return static_cast<U>(expectation());
   }
   // prob<std::vector<double>> converts to the elementwise mean.
-  operator std::vector<double>() const
-    requires std::same_as<T, std::vector<double>>
-  {
+  operator std::vector<double>() const requires std::same_as<T, std::vector<double>> {
     return expectation_vector();
   }
 
-  double expectation() const
-    requires std::is_arithmetic_v<T>
-  {
+  double expectation() const requires std::is_arithmetic_v<T> {
     double s = 0.0;
     if (weights_.empty()) {
       for (const T& v : values_) s += static_cast<double>(v);
       return s / static_cast<double>(values_.size());
     }
-    for (std::size_t i = 0; i < values_.size(); ++i) s += weights_[i] * static_cast<double>(values_[i]);
+    for (std::size_t i = 0; i < values_.size(); ++i)
+      s += weights_[i] * static_cast<double>(values_[i]);
     return s;
   }
-  std::vector<double> expectation_vector() const
-    requires std::same_as<T, std::vector<double>>
-  {
+  std::vector<double> expectation_vector() const requires std::same_as<T, std::vector<double>> {
     std::vector<double> m(values_.front().size(), 0.0);
     for (std::size_t i = 0; i < values_.size(); ++i) {
       const auto& v = values_[i];
-      if (v.size() != m.size()) throw error("the mean of a prob<vector<double>> needs vectors of one size");
+      if (v.size() != m.size())
+        throw error("the mean of a prob<vector<double>> needs vectors of one size");
       const double w = weight(i);
       for (std::size_t d = 0; d < m.size(); ++d) m[d] += w * v[d];
     }

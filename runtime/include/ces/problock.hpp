@@ -96,7 +96,7 @@ using input_ref_t = decltype(input_slot<In>::ref(std::declval<typename input_slo
 
 template <class X>
 source_desc describe(const prob<X>& x) {
-  return {x.size(), x.is_exact(), x.weights().empty() ? nullptr : x.weights().data()};
+  return {x.size(), x.is_exact(), x.weights_or_null()};
 }
 
 // Distinct probabilistic variables of a problock, keyed by address.
@@ -153,8 +153,8 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
 
   // One evaluation: source s uses atom/sample index_of(s).
   auto evaluate = [&](auto&& index_of) {
-    (input_slot<std::remove_reference_t<In>>::fill(
-         std::get<I>(slots), std::get<I>(ins), in_src[I] < 0 ? 0 : index_of(in_src[I])),
+    (input_slot<std::remove_reference_t<In>>::fill(std::get<I>(slots), std::get<I>(ins),
+                                                   in_src[I] < 0 ? 0 : index_of(in_src[I])),
      ...);
     std::tuple<Out...> current{std::get<J>(outs).values()[index_of(out_src[J])]...};
     body(input_slot<std::remove_reference_t<In>>::ref(std::get<I>(slots))...,
@@ -207,7 +207,8 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
       }
     } else {
       (std::get<J>(results).reserve(n), ...);
-      for (std::size_t k = 0; k < n; ++k) evaluate([&index_of, k](int s) { return index_of(s, k); });
+      for (std::size_t k = 0; k < n; ++k)
+        evaluate([&index_of, k](int s) { return index_of(s, k); });
     }
     if (plan.weighted) {
       weights.resize(n);
@@ -216,8 +217,8 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
     }
     scores_ptr scores;
     if (table.scored)
-      scores = joint_scores(table.scores, n,
-                            [&plan](std::size_t j, std::size_t k) { return plan.sources[j].at(k); });
+      scores = joint_scores(
+          table.scores, n, [&plan](std::size_t j, std::size_t k) { return plan.sources[j].at(k); });
     ((std::get<J>(built) = from_body_samples(std::move(std::get<J>(results)), weights, scores)),
      ...);
   }
@@ -230,10 +231,10 @@ void run_problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body& 
 template <class... In, class... Out, class Body>
 void problock(std::tuple<In&...> ins, std::tuple<prob<Out>&...> outs, Body&& body) {
   static_assert(sizeof...(Out) > 0, "a problock needs at least one output");
-  static_assert(std::is_invocable_v<Body&, detail::input_ref_t<std::remove_reference_t<In>>...,
-                                    Out&...>,
-                "the problock body must take each input's base type and each output's base type "
-                "by reference");
+  static_assert(
+      std::is_invocable_v<Body&, detail::input_ref_t<std::remove_reference_t<In>>..., Out&...>,
+      "the problock body must take each input's base type and each output's base type "
+      "by reference");
   detail::run_problock(ins, outs, body, std::index_sequence_for<In...>{},
                        std::index_sequence_for<Out...>{});
 }

@@ -178,8 +178,7 @@ void get_target(T* v, const char* expression) {
     *v = value; // e.g. a prob<double>: the point mass at the target
 }
 template <class T>
-  requires(!std::is_pointer_v<T>)
-void get_target(T& v, const char* expression) {
+requires(!std::is_pointer_v<T>) void get_target(T& v, const char* expression) {
   get_target(&v, expression);
 }
 
@@ -206,7 +205,8 @@ void get_target(T& v, const char* expression) {
 void record_estimate(std::string_view name, double estimate);
 void record_train(double estimate, double target);
 void record_train(double estimate, double target, std::string_view target_name);
-void record_estimate(std::string_view name, std::span<const double> values, std::span<const double> weights);
+void record_estimate(std::string_view name, std::span<const double> values,
+                     std::span<const double> weights);
 void record_train(std::span<const double> values, std::span<const double> weights, double target);
 // What .train() can call in every case (the learning runtime's hook): `label` is the target's
 // variable name when known; a label that is empty or not bound (e.g. a call site) falls back to
@@ -214,7 +214,8 @@ void record_train(std::span<const double> values, std::span<const double> weight
 void record_train(std::span<const double> values, std::span<const double> weights, double target,
                   std::string_view label);
 // The point estimate the distribution forms use.
-double point_estimate(target_channel c, std::span<const double> values, std::span<const double> weights);
+double point_estimate(target_channel c, std::span<const double> values,
+                      std::span<const double> weights);
 // Adds values to the current trace cycle under `name` (e.g. samples of a distribution).
 void trace_values(std::string_view name, std::span<const double> values);
 
@@ -268,16 +269,19 @@ void GETODOM(O* o) {
   o->transl = r.transl;
 }
 template <class O>
-  requires(!std::is_pointer_v<O>)
-void GETODOM(O& o) {
+requires(!std::is_pointer_v<O>) void GETODOM(O& o) {
   GETODOM(&o);
 }
 
 inline void SETVEL(double trans_cm_s, double rot_rad_s) {
   ces::current_robot().set_velocity(trans_cm_s, rot_rad_s);
 }
-inline void HORN() { ces::current_robot().horn(); }
-inline bool GETBUTTON() { return ces::current_robot().get_button(); }
+inline void HORN() {
+  ces::current_robot().horn();
+}
+inline bool GETBUTTON() {
+  return ces::current_robot().get_button();
+}
 
 #ifndef CES_NO_ROBOT_MACROS
 #define GETTARGET(p) ::ces::get_target((p), #p)

@@ -67,11 +67,11 @@ struct world {
   } robot;
 
   struct sonar_params {
-    double ring_radius = 0.26;   // transducers on the base's perimeter, m
-    double min_range = 0.08;     // closer echoes read as this, m
-    double max_range = 8.0;      // no echo reads as this, m
-    double half_cone_deg = 15;   // main lobe half angle
-    int rays = 7;                // rays traced across the cone
+    double ring_radius = 0.26;            // transducers on the base's perimeter, m
+    double min_range = 0.08;              // closer echoes read as this, m
+    double max_range = 8.0;               // no echo reads as this, m
+    double half_cone_deg = 15;            // main lobe half angle
+    int rays = 7;                         // rays traced across the cone
     double max_incidence_deg = 25;        // a wall echoes a ray striking it closer to normal
     double person_max_incidence_deg = 70; // people (round, clothed) echo up to this
     double corner_radius = 0.10;          // a concave corner within this echoes any ray
@@ -98,10 +98,10 @@ struct world {
     double speed_min = 1.0, speed_max = 1.5; // m/s
     // The band people walk in: x in [x_min, x_max], entering at y_min or y_max.
     double x_min = 0.3, x_max = 1.9, y_min = 0.4, y_max = 39.6;
-    double look_ahead = 3.0;    // they see the robot this far ahead and step aside
-    double side_speed = 0.8;    // m/s sideways
-    double clearance = 0.12;    // gap they keep from the robot when passing, m
-    double give_up = 8.0;       // s blocked before turning back
+    double look_ahead = 3.0; // they see the robot this far ahead and step aside
+    double side_speed = 0.8; // m/s sideways
+    double clearance = 0.12; // gap they keep from the robot when passing, m
+    double give_up = 8.0;    // s blocked before turning back
   } people;
 
   struct dispatcher_params {
@@ -113,11 +113,11 @@ struct world {
   } dispatcher;
 
   struct camera_params {
-    double noise = 0.04;                   // per-pixel Gaussian noise
+    double noise = 0.04; // per-pixel Gaussian noise
     double background_min = 0.1, background_max = 0.5;
     double contrast_min = 0.35, contrast_max = 0.5;
-    double gradient = 0.15;                // lighting slope across the image, +-
-    double shift = 3.0;                    // person's horizontal offset, +- px
+    double gradient = 0.15; // lighting slope across the image, +-
+    double shift = 3.0;     // person's horizontal offset, +- px
     double scale_min = 0.85, scale_max = 1.15;
   } camera;
 
@@ -135,14 +135,14 @@ world parse_world(std::string_view json_text, std::string_view origin = "world")
 world load_world(const std::string& path);
 
 struct sim_options {
-  double time_limit = 0;      // simulated seconds; 0 = no limit (--time)
-  std::string trace_path;     // JSON lines, one per scan (--trace); empty: none
-  std::string report_path;    // JSON object (--report); empty: none
-  std::string world_path;     // a world file; empty: default_world() (or CES_WORLD)
+  double time_limit = 0;             // simulated seconds; 0 = no limit (--time)
+  std::string trace_path;            // JSON lines, one per scan (--trace); empty: none
+  std::string report_path;           // JSON object (--report); empty: none
+  std::string world_path;            // a world file; empty: default_world() (or CES_WORLD)
   std::optional<std::uint64_t> seed; // default: ces::current_seed() at creation
   enum class progress_mode { automatic, never, always } progress = progress_mode::automatic;
-  bool people = true;         // false: nobody walks the corridor
-  bool dispatcher = true;     // false: nobody at home (blank images everywhere)
+  bool people = true;     // false: nobody walks the corridor
+  bool dispatcher = true; // false: nobody at home (blank images everywhere)
   // Guided runs (docs/simulator.md, "Guided training"): an operator drives the robot through
   // the requested deliveries on the true pose, as the paper's hand-collected training data was
   // gathered; the program's SETVEL commands are recorded, not executed. automatic: guided
@@ -173,22 +173,25 @@ struct sim_stats {
   // Heap bytes in use (MiB, glibc's mallinfo2) at the same instants: a leak grows it, a passing
   // peak does not (freed memory stays in the process, so resident memory keeps a peak's size).
   std::vector<double> heap_in_use_mib_by_hour;
-  double sq_x = 0, sq_y = 0; long n_x = 0, n_y = 0;          // position errors (m^2)
+  double sq_x = 0, sq_y = 0;
+  long n_x = 0, n_y = 0; // position errors (m^2)
   // The largest distance between the (x, y) estimate and the truth over the scans after the
   // first 10 s at which the program recorded both (m); negative while there is none.
   double position_error_max_m = -1;
-  double sq_theta = 0; long n_theta = 0;                      // rad^2
-  double sq_alpha = 0; long n_alpha = 0;                      // rad^2, modulo pi
-  long gesture_examples = 0, gesture_errors = 0;              // images with a person
-  long gesture_blank_examples = 0, gesture_blank_errors = 0;  // images without one
+  double sq_theta = 0;
+  long n_theta = 0; // rad^2
+  double sq_alpha = 0;
+  long n_alpha = 0;                                          // rad^2, modulo pi
+  long gesture_examples = 0, gesture_errors = 0;             // images with a person
+  long gesture_blank_examples = 0, gesture_blank_errors = 0; // images without one
   long unattributed_train = 0;
   double distance_m = 0;             // true path length
   double odometry_final_error_m = 0; // raw odometry against the truth at the end
 };
 
 struct person_state {
-  double x, y;   // m
-  double speed;  // m/s along y, signed
+  double x, y;  // m
+  double speed; // m/s along y, signed
   double radius;
   bool avoids = true; // false: a statue (tests)
   double blocked_for = 0, lane = 0;
@@ -232,7 +235,9 @@ public:
   // One noisy reading for the given expected range (m), from the sonar stream.
   double noisy_range(double expected_m);
   // The odometry's systematic errors drawn for this robot.
-  struct odometry_bias { double trans_scale, rot_scale, drift_per_m; };
+  struct odometry_bias {
+    double trans_scale, rot_scale, drift_per_m;
+  };
   odometry_bias bias() const;
   std::vector<person_state>& people();
   // The gesture class the dispatcher shows now (0 none, 1 left, 2 right, 3 both; -1 when the
@@ -246,6 +251,7 @@ public:
   std::string report_json() const;
 
   struct impl;
+
 private:
   std::unique_ptr<impl> p_;
 };

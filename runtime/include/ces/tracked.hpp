@@ -46,8 +46,8 @@ class tracked_double {
 public:
   tracked_double(double v = 0.0) : v_(v) {}
   template <class U>
-    requires(std::is_arithmetic_v<U> && !std::is_same_v<U, double>)
-  tracked_double(U v) : v_(static_cast<double>(v)) {}
+  requires(std::is_arithmetic_v<U> && !std::is_same_v<U, double>) tracked_double(U v)
+      : v_(static_cast<double>(v)) {}
   tracked_double(double v, detail::gradient_ptr g) : v_(v), g_(std::move(g)) {}
 
   operator double() const { return v_; }
@@ -79,16 +79,16 @@ public:
     return {-a.v_, detail::combine_gradients(-1.0, a.g_, 0.0, nullptr)};
   }
   // Mixed with plain numbers (so that `t + 3.1415` is not ambiguous with double's built-ins).
-#define CES_DETAIL_TRACKED_MIXED(OP)                                                             \
-  template <class U>                                                                             \
-    requires std::is_arithmetic_v<U>                                                             \
-  friend tracked_double operator OP(const tracked_double& a, U b) {                              \
-    return a OP tracked_double(static_cast<double>(b));                                          \
-  }                                                                                              \
-  template <class U>                                                                             \
-    requires std::is_arithmetic_v<U>                                                             \
-  friend tracked_double operator OP(U a, const tracked_double& b) {                              \
-    return tracked_double(static_cast<double>(a)) OP b;                                          \
+#define CES_DETAIL_TRACKED_MIXED(OP)                                                               \
+  template <class U>                                                                               \
+  requires std::is_arithmetic_v<U>                                                                 \
+  friend tracked_double operator OP(const tracked_double& a, U b) {                                \
+    return a OP tracked_double(static_cast<double>(b));                                            \
+  }                                                                                                \
+  template <class U>                                                                               \
+  requires std::is_arithmetic_v<U>                                                                 \
+  friend tracked_double operator OP(U a, const tracked_double& b) {                                \
+    return tracked_double(static_cast<double>(a)) OP b;                                            \
   }
   CES_DETAIL_TRACKED_MIXED(+)
   CES_DETAIL_TRACKED_MIXED(-)
@@ -102,10 +102,10 @@ private:
 };
 
 // Chain rule for the lifted functions: f(a) with derivative df.
-#define CES_DETAIL_TRACKED_FN(NAME, DERIV)                                                       \
-  inline tracked_double NAME(const tracked_double& a) {                                          \
-    const double x = a.value();                                                                  \
-    return {std::NAME(x), detail::combine_gradients(DERIV, a.gradient(), 0.0, nullptr)};         \
+#define CES_DETAIL_TRACKED_FN(NAME, DERIV)                                                         \
+  inline tracked_double NAME(const tracked_double& a) {                                            \
+    const double x = a.value();                                                                    \
+    return {std::NAME(x), detail::combine_gradients(DERIV, a.gradient(), 0.0, nullptr)};           \
   }
 CES_DETAIL_TRACKED_FN(sin, std::cos(x))
 CES_DETAIL_TRACKED_FN(cos, -std::sin(x))
@@ -118,8 +118,7 @@ CES_DETAIL_TRACKED_FN(fabs, (x < 0 ? -1.0 : 1.0))
 
 // The expectation of a prob<> as a tracked number: its gradient flows back through the scores.
 template <class T>
-  requires std::is_arithmetic_v<T>
-tracked_double expectation(const prob<T>& x) {
+requires std::is_arithmetic_v<T> tracked_double expectation(const prob<T>& x) {
   const double m = x.expectation();
   if (!x.scores()) return m;
   std::vector<double> centred(x.size());
@@ -130,6 +129,8 @@ tracked_double expectation(const prob<T>& x) {
 
 // P(cond) as a tracked number: probabilities are differentiable even where values are not
 // (paper §3.3).
-inline tracked_double probability(const prob<bool>& b) { return expectation(b); }
+inline tracked_double probability(const prob<bool>& b) {
+  return expectation(b);
+}
 
 } // namespace ces

@@ -61,8 +61,8 @@ void optimizer::step(std::span<double> parameters, std::span<const double> gradi
   if (!finite) {
     std::size_t k = 0;
     while (std::isfinite(g[k])) ++k;
-    throw error(fmt::format("optimizer: gradient entry {} is {} (not finite); no step taken", k,
-                            g[k]));
+    throw error(
+        fmt::format("optimizer: gradient entry {} is {} (not finite); no step taken", k, g[k]));
   }
   double scale = 1.0;
   if (amax > 0.0) {

@@ -17,9 +17,9 @@
 #include <limits>
 
 #include "../density.hpp"
+#include "../fnv1a.hpp"
 #include "standardisation.hpp"
 #include "weights_session.hpp"
-#include "../fnv1a.hpp"
 
 namespace ces::detail {
 namespace {
@@ -76,8 +76,7 @@ score_part classes_part(const std::shared_ptr<fa_record>& rec, const std::vector
                         const std::vector<std::size_t>& cls) {
   const std::size_t k = p.size();
   auto table = std::make_shared<std::vector<double>>(k * k);
-  for (std::size_t c = 0; c < k; ++c)
-    score_row(table->data() + c * k, p.data(), k, c);
+  for (std::size_t c = 0; c < k; ++c) score_row(table->data() + c * k, p.data(), k, c);
   score_part part;
   part.rec = rec;
   part.k = k;
@@ -114,7 +113,8 @@ std::shared_ptr<fa_state> new_state() {
 
 } // namespace
 
-fa_core::fa_core(const char* name, output out, approximator_kind kind, std::vector<std::size_t> args)
+fa_core::fa_core(const char* name, output out, approximator_kind kind,
+                 std::vector<std::size_t> args)
     : state_(new_state()), out_(out), kind_(kind) {
   state_->name = name ? name : fmt::format("fa{}", registry().size());
   const std::size_t sc = structure_count(kind);
@@ -139,7 +139,8 @@ fa_core::fa_core(const char* name, output out, approximator_factory make, std::s
                  std::size_t out_dim)
     : state_(new_state()), out_(out), factory_(std::move(make)) {
   state_->name = name ? name : fmt::format("fa{}", registry().size());
-  if (!factory_) throw error(fmt::format("fa '{}': the approximator factory is empty", state_->name));
+  if (!factory_)
+    throw error(fmt::format("fa '{}': the approximator factory is empty", state_->name));
   if ((in == 0) != (out_dim == 0))
     throw error(fmt::format("fa '{}': input and output sizes must both be given (positive) or "
                             "both be left to inference, not {} and {}",
@@ -164,7 +165,9 @@ fa_core::fa_core(const char* name, output out, std::unique_ptr<approximator> mod
     throw error(fmt::format("fa '{}': a prob<vector<double>> output needs {} raw outputs per "
                             "element, the approximator has {}",
                             state_->name, fa_histogram_bins, raw));
-  out_dim_ = out_ == output::histogram ? 1 : out_ == output::histograms ? raw / fa_histogram_bins : raw;
+  out_dim_ = out_ == output::histogram    ? 1
+             : out_ == output::histograms ? raw / fa_histogram_bins
+                                          : raw;
   check_dims();
   check_user_model(model.get(), in_dim_, raw);
   state_->model = std::move(model);
@@ -179,7 +182,6 @@ void fa_core::check_dims() {
     throw error(fmt::format("fa '{}': a prob<int> output needs at least 2 classes", state_->name));
   if (out_dim_ == 0) out_dim_ = out_ == output::categorical ? 2 : 1;
 }
-
 
 std::size_t fa_core::raw_outputs() const {
   return out_ == output::histogram    ? fa_histogram_bins
@@ -202,11 +204,14 @@ void fa_core::check_user_model(const approximator* m, std::size_t in, std::size_
 
 fa_core::~fa_core() = default;
 
-const std::string& fa_core::name() const { return state_->name; }
+const std::string& fa_core::name() const {
+  return state_->name;
+}
 
 void fa_core::set_learning_rate(double r) {
   if (!(std::isfinite(r) && r > 0.0))
-    throw error(fmt::format("fa '{}': learning rate {} must be a finite number > 0", state_->name, r));
+    throw error(
+        fmt::format("fa '{}': learning rate {} must be a finite number > 0", state_->name, r));
   state_->learning_rate = r;
   if (state_->opt) state_->opt->set_learning_rate(r);
 }
@@ -214,7 +219,8 @@ void fa_core::set_learning_rate(double r) {
 void fa_core::ensure(std::size_t in) {
   if (state_->model) {
     if (in != in_dim_)
-      throw error(fmt::format("fa '{}': input of size {}, but it takes {}", state_->name, in, in_dim_));
+      throw error(
+          fmt::format("fa '{}': input of size {}, but it takes {}", state_->name, in, in_dim_));
     return;
   }
   in_dim_ = in;
@@ -303,8 +309,7 @@ struct input_draws {
   std::vector<double> weights;
   input_draws(const P& in) {
     if (in.is_exact()) {
-      idx = resample_indices(in.weights().empty() ? nullptr : in.weights().data(), in.size(),
-                             sample_count());
+      idx = resample_indices(in.weights_or_null(), in.size(), sample_count());
     } else {
       idx.resize(in.size());
       for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
@@ -313,10 +318,18 @@ struct input_draws {
   }
 };
 
-const double* row_data(const prob<std::vector<double>>& in, std::size_t i) { return in.values()[i].data(); }
-std::size_t row_size(const prob<std::vector<double>>& in, std::size_t i) { return in.values()[i].size(); }
-const double* row_data(const prob<double>& in, std::size_t i) { return &in.values()[i]; }
-std::size_t row_size(const prob<double>&, std::size_t) { return 1; }
+const double* row_data(const prob<std::vector<double>>& in, std::size_t i) {
+  return in.values()[i].data();
+}
+std::size_t row_size(const prob<std::vector<double>>& in, std::size_t i) {
+  return in.values()[i].size();
+}
+const double* row_data(const prob<double>& in, std::size_t i) {
+  return &in.values()[i];
+}
+std::size_t row_size(const prob<double>&, std::size_t) {
+  return 1;
+}
 
 // Per-draw evaluation shared by both outputs: classes drawn per input draw, their probabilities.
 template <class P>
@@ -342,9 +355,9 @@ void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in
 }
 
 template <class P>
-scores_ptr per_draw_scores(const P& in, const input_draws<P>& d, const std::shared_ptr<fa_record>& rec,
-                           std::size_t k, const std::vector<std::size_t>& cls,
-                           const std::vector<double>& probs) {
+scores_ptr per_draw_scores(const P& in, const input_draws<P>& d,
+                           const std::shared_ptr<fa_record>& rec, std::size_t k,
+                           const std::vector<std::size_t>& cls, const std::vector<double>& probs) {
   if (!rec) return gather_scores(in.scores(), d.idx);
   auto s = std::make_shared<sample_scores>();
   s->n = cls.size();
@@ -365,7 +378,8 @@ prob<int> categorical_per_draw(fa_core& core, const std::shared_ptr<fa_state>& s
 }
 
 template <class P>
-prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in) {
+prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& state,
+                                const P& in) {
   const input_draws<P> d(in);
   std::vector<std::size_t> cls;
   std::vector<double> probs;
@@ -373,7 +387,8 @@ prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& 
   per_draw(core, state, in, d, cls, probs, rec);
   const double k = static_cast<double>(state->model->output_size());
   std::vector<double> v(cls.size());
-  for (std::size_t i = 0; i < cls.size(); ++i) v[i] = (static_cast<double>(cls[i]) + uniform01()) / k;
+  for (std::size_t i = 0; i < cls.size(); ++i)
+    v[i] = (static_cast<double>(cls[i]) + uniform01()) / k;
   auto scores = per_draw_scores(in, d, rec, state->model->output_size(), cls, probs);
   return prob<double>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
 }
@@ -384,7 +399,8 @@ namespace {
 // Softmax of each block of `bins` raw outputs.
 void block_softmax(std::vector<double>& a, std::size_t bins) {
   for (std::size_t d = 0; d * bins < a.size(); ++d) {
-    std::vector<double> block(a.begin() + std::ptrdiff_t(d * bins), a.begin() + std::ptrdiff_t((d + 1) * bins));
+    std::vector<double> block(a.begin() + std::ptrdiff_t(d * bins),
+                              a.begin() + std::ptrdiff_t((d + 1) * bins));
     softmax(block);
     std::copy(block.begin(), block.end(), a.begin() + std::ptrdiff_t(d * bins));
   }
@@ -465,7 +481,8 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
     v[i].resize(dims);
     std::vector<double> c(raw);
     for (std::size_t e = 0; e < dims; ++e) {
-      std::vector<double> block(p.begin() + std::ptrdiff_t(e * bins), p.begin() + std::ptrdiff_t((e + 1) * bins));
+      std::vector<double> block(p.begin() + std::ptrdiff_t(e * bins),
+                                p.begin() + std::ptrdiff_t((e + 1) * bins));
       const std::size_t b = draw_from(block);
       v[i][e] = (static_cast<double>(b) + uniform01()) / static_cast<double>(bins);
       score_row(c.data() + e * bins, block.data(), bins, b);
@@ -491,7 +508,8 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
     own = s;
   }
   auto scores = add_scores(gather_scores(in.scores(), d.idx), own);
-  return prob<std::vector<double>>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
+  return prob<std::vector<double>>::from_checked_samples(std::move(v), d.weights, {},
+                                                         std::move(scores));
 }
 } // namespace
 
@@ -501,12 +519,16 @@ prob<int> fa_core::eval_categorical(const prob<std::vector<double>>& in) {
 prob<double> fa_core::eval_histogram(const prob<std::vector<double>>& in) {
   return histogram_per_draw(*this, state_, in);
 }
-prob<int> fa_core::eval_categorical(const prob<double>& in) { return categorical_per_draw(*this, state_, in); }
-prob<double> fa_core::eval_histogram(const prob<double>& in) { return histogram_per_draw(*this, state_, in); }
-
+prob<int> fa_core::eval_categorical(const prob<double>& in) {
+  return categorical_per_draw(*this, state_, in);
+}
+prob<double> fa_core::eval_histogram(const prob<double>& in) {
+  return histogram_per_draw(*this, state_, in);
+}
 
 void train_continuous(const prob<double>& x, double target, const char* label) {
-  if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  if (!std::isfinite(target))
+    throw error(fmt::format("train(): the target {} is not finite", target));
   report_train(x.values(), x.weights(), target, label);
   if (!training()) {
     record_error(label ? label : "unnamed", x.expectation() - target);
@@ -514,7 +536,7 @@ void train_continuous(const prob<double>& x, double target, const char* label) {
   }
   if (!x.scores() || x.size() < 2) return;
   const std::size_t n = x.size();
-  const kde1d k(x.values().data(), x.weights().empty() ? nullptr : x.weights().data(), n);
+  const kde1d k(x.values().data(), x.weights_or_null(), n);
   const double h = k.bandwidth();
   std::vector<double> r(n);
   double top = -std::numeric_limits<double>::infinity();
@@ -532,4 +554,3 @@ void train_continuous(const prob<double>& x, double target, const char* label) {
 }
 
 } // namespace ces::detail
-

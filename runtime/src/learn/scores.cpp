@@ -93,7 +93,9 @@ score_part dense_part(const score_part& like, std::size_t n, std::vector<double>
 
 } // namespace
 
-bool want_scores() { return training(); }
+bool want_scores() {
+  return training();
+}
 
 std::uint64_t next_record_serial() {
   static std::uint64_t serial = 0;
@@ -162,7 +164,8 @@ scores_ptr merge_scores(const scores_ptr& s, const std::vector<std::uint32_t>& g
       const double* c = q.table->data() + std::size_t(q.pick[i]) * q.k;
       for (std::size_t k = 0; k < q.k; ++k) coeff[group[i] * q.k + k] += w * c[k];
     }
-    out->parts.push_back(dense_part(q, merged, std::move(coeff), std::move(rows), q.table_row != nullptr));
+    out->parts.push_back(
+        dense_part(q, merged, std::move(coeff), std::move(rows), q.table_row != nullptr));
   }
   return out;
 }
@@ -225,7 +228,8 @@ void accumulate_gradient(const scores_ptr& s, const std::vector<double>& g) {
 
 void apply_pending_gradients() {
   for (const auto& st : touched()) {
-    if (!st->opt) st->opt = std::make_unique<optimizer>(st->model->parameters().size(), st->learning_rate);
+    if (!st->opt)
+      st->opt = std::make_unique<optimizer>(st->model->parameters().size(), st->learning_rate);
     st->opt->step(st->model->parameters(), st->pending);
     std::fill(st->pending.begin(), st->pending.end(), 0.0);
   }
@@ -256,7 +260,9 @@ std::vector<train_record> recorded_errors() {
   return out;
 }
 
-void clear_recorded_errors() { detail::error_table().clear(); }
+void clear_recorded_errors() {
+  detail::error_table().clear();
+}
 
 } // namespace ces
 
@@ -270,9 +276,9 @@ gradient_ptr combine_gradients(double a, const gradient_ptr& ga, double b, const
   auto add = [&](double f, const gradient_ptr& g) {
     if (!g || f == 0.0) return;
     for (const gradient_entry& e : g->entries) {
-      auto same = std::find_if(out->entries.begin(), out->entries.end(), [&](const gradient_entry& o) {
-        return o.rec == e.rec && o.row == e.row;
-      });
+      auto same =
+          std::find_if(out->entries.begin(), out->entries.end(),
+                       [&](const gradient_entry& o) { return o.rec == e.rec && o.row == e.row; });
       if (same == out->entries.end()) {
         gradient_entry c = e;
         for (double& v : c.coeff) v *= f;
@@ -291,12 +297,14 @@ gradient_ptr expectation_gradient(const scores_ptr& s, const std::vector<double>
   if (!s) return nullptr;
   auto out = std::make_shared<value_gradient>();
   for (const score_part& p : s->parts)
-    for (auto& [row, v] : per_input_row(p, centred)) out->entries.push_back({p.rec, row, std::move(v)});
+    for (auto& [row, v] : per_input_row(p, centred))
+      out->entries.push_back({p.rec, row, std::move(v)});
   return out;
 }
 
 void train_tracked(double value, const gradient_ptr& g, double target, const char* label) {
-  if (!std::isfinite(target)) throw error(fmt::format("train(): the target {} is not finite", target));
+  if (!std::isfinite(target))
+    throw error(fmt::format("train(): the target {} is not finite", target));
   report_train({value}, {}, target, label);
   if (!training()) {
     record_error(label ? label : "unnamed", value - target);

@@ -38,7 +38,7 @@ using vector_map = Eigen::Map<Eigen::VectorXd>;
 
 // a * b + c with overflow refused (sizes come from user declarations).
 std::size_t checked_mul_add(std::size_t a, std::size_t b, std::size_t c, const char* kind) {
-  constexpr std::size_t limit = std::size_t(1) << 40;  // far beyond any sensible network
+  constexpr std::size_t limit = std::size_t(1) << 40; // far beyond any sensible network
   if (a > limit || b > limit || (b != 0 && a > (limit - c) / b))
     throw error(std::string(kind) + ": too many parameters (" + std::to_string(a) + " x " +
                 std::to_string(b) + " + " + std::to_string(c) + ")");
@@ -49,7 +49,7 @@ void glorot_fill(std::mt19937_64& gen, double* w, std::size_t count, std::size_t
                  std::size_t fan_out) {
   const double a = std::sqrt(6.0 / double(fan_in + fan_out));
   for (std::size_t k = 0; k < count; ++k) {
-    const double u = double(gen() >> 11) * 0x1.0p-53;  // [0, 1)
+    const double u = double(gen() >> 11) * 0x1.0p-53; // [0, 1)
     w[k] = a * (2.0 * u - 1.0);
   }
 }
@@ -171,8 +171,7 @@ std::unique_ptr<approximator> make_approximator(approximator_kind kind, std::siz
   const char* name = kind == approximator_kind::twoLayerNeuronet ? "twoLayerNeuronet"
                      : kind == approximator_kind::linear         ? "linear"
                                                                  : nullptr;
-  if (!name)
-    throw error("unknown approximator kind " + std::to_string(int(kind)));
+  if (!name) throw error("unknown approximator kind " + std::to_string(int(kind)));
   if (in == 0 || out == 0)
     throw error(std::string(name) + ": the number of inputs and of outputs must be at least 1 " +
                 sizes_text(in, out));
@@ -189,7 +188,7 @@ std::unique_ptr<approximator> make_approximator(approximator_kind kind, std::siz
       throw error("linear takes no structure parameters, got " + std::to_string(hidden.size()));
     return std::make_unique<linear_map>(in, out, seed);
   }
-  throw error("unknown approximator kind");  // unreachable
+  throw error("unknown approximator kind"); // unreachable
 }
 
 } // namespace ces

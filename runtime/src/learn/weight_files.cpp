@@ -127,7 +127,9 @@ std::string json_string(const std::string& s, const std::string& what) {
 
 // ---- file access ----
 
-std::string errno_text(int e) { return std::strerror(e); }
+std::string errno_text(int e) {
+  return std::strerror(e);
+}
 
 std::string read_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -157,7 +159,6 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
-
 // ---- checks shared by save and load ----
 
 void check_program_list(const std::vector<named_approximator>& fas, const std::string& doing) {
@@ -165,8 +166,7 @@ void check_program_list(const std::vector<named_approximator>& fas, const std::s
   for (std::size_t k = 0; k < fas.size(); ++k) {
     if (fas[k].name.empty())
       throw error(doing + ": approximator number " + std::to_string(k + 1) + " has no name");
-    if (!fas[k].fa)
-      throw error(doing + ": approximator '" + fas[k].name + "' is null");
+    if (!fas[k].fa) throw error(doing + ": approximator '" + fas[k].name + "' is null");
     if (!seen.insert(fas[k].name).second)
       throw error(doing + ": the name '" + fas[k].name + "' is given twice");
   }
@@ -204,8 +204,7 @@ entry parse_entry(const nlohmann::json& j, std::size_t index, const std::string&
   if (e.name.empty()) refuse(path, where + "has no name (missing or empty \"name\")");
   // From here on, messages name the approximator.
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (it.key() != "name" && it.key() != "kind" && it.key() != "shape" &&
-        it.key() != "parameters")
+    if (it.key() != "name" && it.key() != "kind" && it.key() != "shape" && it.key() != "parameters")
       refuse(path, e.name, "unexpected field \"" + it.key() + "\"");
   for (const char* k : {"kind", "shape", "parameters"})
     if (!j.contains(k)) refuse(path, e.name, "the field \"" + std::string(k) + "\" is missing");
@@ -215,8 +214,9 @@ entry parse_entry(const nlohmann::json& j, std::size_t index, const std::string&
   if (!shape.is_array()) refuse(path, e.name, "\"shape\" is not an array");
   for (std::size_t k = 0; k < shape.size(); ++k) {
     if (!shape[k].is_number_unsigned())
-      refuse(path, e.name, "shape entry " + std::to_string(k) + " (" + shape[k].dump() +
-                               ") is not a whole number >= 0");
+      refuse(path, e.name,
+             "shape entry " + std::to_string(k) + " (" + shape[k].dump() +
+                 ") is not a whole number >= 0");
     e.shape.push_back(shape[k].get<std::size_t>());
   }
   const auto& params = j["parameters"];
@@ -225,8 +225,8 @@ entry parse_entry(const nlohmann::json& j, std::size_t index, const std::string&
   for (std::size_t k = 0; k < params.size(); ++k) {
     const auto& p = params[k];
     if (!p.is_number())
-      refuse(path, e.name, "parameter " + std::to_string(k) + " is " + p.dump() +
-                               ", not a finite number");
+      refuse(path, e.name,
+             "parameter " + std::to_string(k) + " is " + p.dump() + ", not a finite number");
     const double x = p.get<double>();
     if (!std::isfinite(x))
       refuse(path, e.name, "parameter " + std::to_string(k) + " is not a finite number");
@@ -241,9 +241,9 @@ class locator final : public nlohmann::json_sax<nlohmann::json> {
 public:
   std::size_t position = 0;
   std::string token;
-  long entry = -1;             // index into "approximators" of the failure, -1 outside
-  std::string name;            // that entry's name, if it came before the failure
-  long parameter = -1;         // index into its "parameters" of the failure, -1 outside
+  long entry = -1;     // index into "approximators" of the failure, -1 outside
+  std::string name;    // that entry's name, if it came before the failure
+  long parameter = -1; // index into its "parameters" of the failure, -1 outside
 
   bool null() override { return value(); }
   bool boolean(bool) override { return value(); }
@@ -264,8 +264,8 @@ public:
     if (stack_.size() == 1) top_key_ = k;
     return true;
   }
-  bool parse_error(std::size_t pos, const std::string& last, const nlohmann::json::exception&)
-      override {
+  bool parse_error(std::size_t pos, const std::string& last,
+                   const nlohmann::json::exception&) override {
     position = pos;
     token = last;
     parameter = in_params_ ? params_seen_ : -1;
@@ -281,7 +281,7 @@ private:
   bool open(char c) {
     value();
     stack_.push_back(c);
-    if (stack_.size() == 3 && in_entries()) {  // a new entry
+    if (stack_.size() == 3 && in_entries()) { // a new entry
       entry = entries_++;
       name.clear();
     }
@@ -293,7 +293,7 @@ private:
   }
   bool close() {
     if (stack_.size() == 4) in_params_ = false;
-    if (stack_.size() == 3) {  // out of the entry again
+    if (stack_.size() == 3) { // out of the entry again
       entry = -1;
       name.clear();
     }
@@ -312,7 +312,7 @@ private:
   locator loc;
   nlohmann::json::sax_parse(text, &loc);
   std::string what;
-  if (e.id == 406)  // a number beyond the range of double
+  if (e.id == 406) // a number beyond the range of double
     what = (loc.parameter >= 0 ? "parameter " + std::to_string(loc.parameter) : "a number") +
            " is not a finite number ('" + loc.token + "' is too large for a double)";
   else if (loc.position >= text.size())
@@ -359,8 +359,8 @@ std::vector<entry> parse_file(const std::string& path, const std::string& text) 
   const std::string computed = checksum_text(h.value());
   const std::string stored = doc["checksum"].get<std::string>();
   if (stored != computed)
-    refuse(path, "checksum mismatch (the file says " + stored + ", its content gives " +
-                     computed + "): the file is damaged or was edited");
+    refuse(path, "checksum mismatch (the file says " + stored + ", its content gives " + computed +
+                     "): the file is damaged or was edited");
   return entries;
 }
 
@@ -386,8 +386,8 @@ void save_weights(const std::string& path, const std::vector<named_approximator>
     if (kind.empty()) throw error(doing + ": approximator '" + n.name + "' has no kind name");
     for (std::size_t i = 0; i < p.size(); ++i)
       if (!std::isfinite(p[i]))
-        throw error(doing + ": approximator '" + n.name + "' has parameter " +
-                    std::to_string(i) + " = " + (std::isnan(p[i]) ? "nan" : "inf") +
+        throw error(doing + ": approximator '" + n.name + "' has parameter " + std::to_string(i) +
+                    " = " + (std::isnan(p[i]) ? "nan" : "inf") +
                     " (not finite); the file was not changed");
     hash_entry(h, n.name, kind, shape, p);
     items.push_back({json_string(n.name, "the name '" + n.name + "'"),
@@ -444,8 +444,8 @@ void load_weights(const std::string& path, const std::vector<named_approximator>
     const std::vector<std::size_t> shape = n.fa->shape();
     const std::size_t count = n.fa->parameters().size();
     if (e.kind != kind)
-      problems.push_back("approximator '" + n.name + "' is a " + e.kind +
-                         " in the file but a " + kind + " in the program");
+      problems.push_back("approximator '" + n.name + "' is a " + e.kind + " in the file but a " +
+                         kind + " in the program");
     else if (e.shape != shape)
       problems.push_back("approximator '" + n.name + "' has shape " + shape_text(e.shape) +
                          " in the file but " + shape_text(shape) + " in the program");
@@ -487,7 +487,9 @@ weight_store::weight_store(const std::string& path) : impl_(std::make_unique<imp
 
 weight_store::~weight_store() = default;
 
-const std::string& weight_store::path() const { return impl_->path; }
+const std::string& weight_store::path() const {
+  return impl_->path;
+}
 
 bool weight_store::find(const std::string& name, std::string& kind,
                         std::vector<std::size_t>& shape) const {
@@ -507,12 +509,14 @@ void weight_store::load_into(const std::string& name, approximator& fa) {
     if (e.kind != fa.kind())
       refuse(path, name, "a " + e.kind + " in the file but a " + fa.kind() + " in the program");
     if (e.shape != fa.shape())
-      refuse(path, name, "shape " + shape_text(e.shape) + " in the file but " +
-                             shape_text(fa.shape()) + " in the program");
+      refuse(path, name,
+             "shape " + shape_text(e.shape) + " in the file but " + shape_text(fa.shape()) +
+                 " in the program");
     std::span<double> p = fa.parameters();
     if (e.parameters.size() != p.size())
-      refuse(path, name, std::to_string(e.parameters.size()) + " parameters in the file but " +
-                             std::to_string(p.size()) + " in the program");
+      refuse(path, name,
+             std::to_string(e.parameters.size()) + " parameters in the file but " +
+                 std::to_string(p.size()) + " in the program");
     std::copy(e.parameters.begin(), e.parameters.end(), p.begin());
     impl_->claimed.insert(name);
     return;

@@ -26,7 +26,9 @@ double distance_to_segment(double px, double py, const capsule& c) {
 
 // Coverage of a pixel by a shape whose edge is `d_edge` away (positive inside): a one-pixel
 // linear ramp, a cheap stand-in for area sampling.
-double coverage(double d_edge) { return std::clamp(0.5 + d_edge, 0.0, 1.0); }
+double coverage(double d_edge) {
+  return std::clamp(0.5 + d_edge, 0.0, 1.0);
+}
 
 } // namespace
 
@@ -41,7 +43,8 @@ void render_image(const world::camera_params& cam, int g, std::mt19937_64& rng,
   const double s = uniform(rng, cam.scale_min, cam.scale_max);
   const double cx = W / 2 + uniform(rng, -cam.shift, cam.shift);
   const double head_y = 3.0 * s + uniform(rng, -0.6, 0.6);
-  const double up_angle[2] = {uniform(rng, 0.10, 0.60), uniform(rng, 0.10, 0.60)};     // rad from vertical
+  const double up_angle[2] = {uniform(rng, 0.10, 0.60),
+                              uniform(rng, 0.10, 0.60)}; // rad from vertical
   const double down_angle[2] = {uniform(rng, 0.15, 0.50), uniform(rng, 0.15, 0.50)};
   const double lean = uniform(rng, -0.15, 0.15); // the torso's tilt
 
@@ -52,8 +55,8 @@ void render_image(const world::camera_params& cam, int g, std::mt19937_64& rng,
     const double shoulder_y = head_y + 2.1 * s;
     const double hip_y = shoulder_y + 6.0 * s;
     const double hip_x = cx + lean * 6.0 * s;
-    parts.push_back({cx, shoulder_y, hip_x, hip_y, 1.6 * s});                        // torso
-    parts.push_back({hip_x - 0.7 * s, hip_y, hip_x - 1.4 * s, H + 2, 0.75 * s});      // legs
+    parts.push_back({cx, shoulder_y, hip_x, hip_y, 1.6 * s});                    // torso
+    parts.push_back({hip_x - 0.7 * s, hip_y, hip_x - 1.4 * s, H + 2, 0.75 * s}); // legs
     parts.push_back({hip_x + 0.7 * s, hip_y, hip_x + 1.4 * s, H + 2, 0.75 * s});
     const double arm = 4.6 * s;
     for (int side = 0; side < 2; ++side) {
@@ -77,9 +80,11 @@ void render_image(const world::camera_params& cam, int g, std::mt19937_64& rng,
       double cov = 0;
       if (g >= 0) {
         cov = coverage(head_r - std::hypot(px - cx, py - head_y));
-        for (const capsule& k : parts) cov = std::max(cov, coverage(k.half_width - distance_to_segment(px, py, k)));
+        for (const capsule& k : parts)
+          cov = std::max(cov, coverage(k.half_width - distance_to_segment(px, py, k)));
       }
-      const double v = background + gradient * (px / W - 0.5) + contrast * cov + cam.noise * normal(rng);
+      const double v =
+          background + gradient * (px / W - 0.5) + contrast * cov + cam.noise * normal(rng);
       out[r * image_width + c] = std::clamp(v, 0.0, 1.0);
     }
   }

@@ -129,9 +129,13 @@ void set_robot(std::unique_ptr<robot> r) {
   robot_slot() = std::move(r);
 }
 
-bool has_robot() { return static_cast<bool>(robot_slot()); }
+bool has_robot() {
+  return static_cast<bool>(robot_slot());
+}
 
-simulator* current_simulator() { return dynamic_cast<simulator*>(robot_slot().get()); }
+simulator* current_simulator() {
+  return dynamic_cast<simulator*>(robot_slot().get());
+}
 
 void bind_target(std::string name, target_channel c) {
   if (name.empty()) throw error("bind_target: the name is empty");
@@ -218,12 +222,16 @@ void record_train(double estimate, double target, std::string_view target_name) 
   current_robot().note_estimate(c, estimate, target);
 }
 
-double point_estimate(target_channel c, std::span<const double> values, std::span<const double> weights) {
-  if (values.empty()) throw error(fmt::format("the estimate of {} is an empty distribution", channel_name(c)));
+double point_estimate(target_channel c, std::span<const double> values,
+                      std::span<const double> weights) {
+  if (values.empty())
+    throw error(fmt::format("the estimate of {} is an empty distribution", channel_name(c)));
   if (!weights.empty() && weights.size() != values.size())
-    throw error(fmt::format("the estimate of {}: {} values but {} weights", channel_name(c), values.size(),
-                            weights.size()));
-  const double period = c == target_channel::theta ? 2 * M_PI : c == target_channel::alpha ? M_PI : 0.0;
+    throw error(fmt::format("the estimate of {}: {} values but {} weights", channel_name(c),
+                            values.size(), weights.size()));
+  const double period = c == target_channel::theta   ? 2 * M_PI
+                        : c == target_channel::alpha ? M_PI
+                                                     : 0.0;
   double sw = 0, sx = 0, sy = 0;
   for (std::size_t i = 0; i < values.size(); ++i) {
     const double wi = weights.empty() ? 1.0 : weights[i];
@@ -236,14 +244,16 @@ double point_estimate(target_channel c, std::span<const double> values, std::spa
       sx += wi * values[i];
     }
   }
-  if (!(sw > 0)) throw error(fmt::format("the estimate of {}: the weights sum to {}", channel_name(c), sw));
+  if (!(sw > 0))
+    throw error(fmt::format("the estimate of {}: the weights sum to {}", channel_name(c), sw));
   if (period == 0) return sx / sw;
   double a = std::atan2(sy, sx) * (period / (2 * M_PI));
   if (a < 0) a += period;
   return a >= period ? 0.0 : a;
 }
 
-void record_estimate(std::string_view name, std::span<const double> values, std::span<const double> weights) {
+void record_estimate(std::string_view name, std::span<const double> values,
+                     std::span<const double> weights) {
   std::optional<target_channel> c = channel_by_name(name);
   if (!c) c = bound_channel(name);
   record_estimate(channel_name(*c), point_estimate(*c, values, weights));
@@ -255,7 +265,8 @@ void record_train(std::span<const double> values, std::span<const double> weight
   for (auto it = h.rbegin(); it != h.rend(); ++it) {
     if (!it->matched && it->value == target) {
       it->matched = true;
-      current_robot().note_estimate(it->channel, point_estimate(it->channel, values, weights), it->value);
+      current_robot().note_estimate(it->channel, point_estimate(it->channel, values, weights),
+                                    it->value);
       return;
     }
   }

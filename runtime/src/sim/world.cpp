@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <exception>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -68,7 +68,8 @@ public:
       if (!v->is_number_integer()) fail(key_path(k), "must be a whole number");
       out = v->get<int>();
     }
-    if (out < lo || out > hi) fail(key_path(k), fmt::format("is {}, must be in [{}, {}]", out, lo, hi));
+    if (out < lo || out > hi)
+      fail(key_path(k), fmt::format("is {}, must be in [{}, {}]", out, lo, hi));
   }
   vec2 point(const json& v, const std::string& k) const {
     if (v.is_array()) {
@@ -248,7 +249,9 @@ world load_world(const std::string& path) {
   return parse_world(s.str(), path);
 }
 
-std::string_view default_world_json() { return default_world_json_text(); }
+std::string_view default_world_json() {
+  return default_world_json_text();
+}
 
 const world& default_world() {
   static const world w = parse_world(default_world_json_text(), "built-in corridor world");
