@@ -1,0 +1,165 @@
+// ros_robot (ros_robot.hpp): the delivered scan, the trace file and the report.
+#include "ros_robot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unistd.h>
+
+namespace ces::ros_backend {
+
+void ros_robot::deliver_scan(std::optional<std::size_t> index) {
+  ros::Time stamp = scan_stamp_;
+  if (index) {
+    stamp = scan_queue_[*index].stamp;
+    pending_scan_cm_ = scan_queue_[*index].cm;
+  }
+  const double t = (stamp - t0_).toSec();
+  if (opt_.time_limit > 0 && t > opt_.time_limit + 1e-6) {
+    is_time_up_ = true;
+    throw time_up();
+  }
+  close_line();
+  scan_cm_ = pending_scan_cm_;
+  scan_read_ = scan_seq_;
+  now_stamp_ = stamp;
+  program_time_ = stamp;
+  if (!index) scan_queue_.clear();
+  if (index) {
+    scan_queue_.erase(scan_queue_.begin(), scan_queue_.begin() + static_cast<long>(*index) + 1);
+    // Truths and labels older than this cycle's are no longer needed.
+    const ros::Time keep = earlier(stamp, sync_tolerance_ + 1.0);
+    while (truths_.size() > 1 && truths_[1].stamp <= keep) truths_.pop_front();
+    while (labels_.size() > 1 && labels_[1].stamp <= keep) labels_.pop_front();
+  }
+  ++scans_read_;
+  line_open_ = true;
+}
+
+const nlohmann::json* ros_robot::matching_report() {
+  queue_.callAvailable(ros::WallDuration(0));
+  for (auto it = reports_.rbegin(); it != reports_.rend(); ++it)
+    if (scans_read_ > 0 && it->stamp == now_stamp_) return &it->report;
+  return nullptr;
+}
+
+void ros_robot::open_trace() {
+  trace_tmp_ = fmt::format("{}.tmp.{}", opt_.trace_path, static_cast<long>(::getpid()));
+  trace_ = std::fopen(trace_tmp_.c_str(), "wb");
+  if (!trace_) throw error(fmt::format("cannot write the trace file '{}'", trace_tmp_));
+}
+
+void ros_robot::close_line() {
+  if (!trace_ || !line_open_) return;
+  nlohmann::json j;
+  j["t"] = time();
+  j["scan"] = scans_read_ - 1;
+  j["stamp"] = now_stamp_.toSec();
+  j["sonar"] = scan_cm_;
+  j["odom"] = {line_odom_rot_, line_odom_trans_};
+  j["cmd"] = {cmd_v_ * 100, cmd_w_};
+  bool have_pose = false;
+  for (auto it = truths_.rbegin(); it != truths_.rend() && !have_pose; ++it)
+    if (it->stamp == now_stamp_) {
+      j["pose"] = {it->pose.x * 100, it->pose.y * 100, rosconv::wrap_2pi(it->pose.theta)};
+      have_pose = true;
+    }
+  if (!have_pose) j["pose"] = nullptr;
+  // The gesture class of the cycle's image (docs/simulator.md's trace): -1 when the label
+  // says nobody is in view, null without a label.
+  j["gesture"] = nullptr;
+  const ros::Time ref = image_read_stamp_.isZero() ? now_stamp_ : image_read_stamp_;
+  for (auto it = labels_.rbegin(); it != labels_.rend(); ++it)
+    if (it->stamp <= ref + ros::Duration(sync_tolerance_)) {
+      j["gesture"] = it->person == 0 ? -1 : (it->left ? 1 : 0) + (it->right ? 2 : 0);
+      break;
+    }
+  j["targets"] = line_targets_;
+  nlohmann::json est = nlohmann::json::object();
+  for (const auto& [k, v] : line_estimates_) est[k] = {v.first, v.second};
+  j["estimates"] = est;
+  j["values"] = line_values_;
+  const std::string line = j.dump() + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size())
+    throw error(fmt::format("cannot write the trace file '{}'", trace_tmp_));
+  line_targets_.clear();
+  line_estimates_.clear();
+  line_values_.clear();
+  line_odom_rot_ = line_odom_trans_ = 0;
+  line_open_ = false;
+}
+
+void ros_robot::close_trace() {
+  if (!trace_) return;
+  close_line();
+  const bool ok = std::fflush(trace_) == 0 && ::fsync(::fileno(trace_)) == 0;
+  std::fclose(trace_);
+  trace_ = nullptr;
+  if (!ok || std::rename(trace_tmp_.c_str(), opt_.trace_path.c_str()) != 0) {
+    std::remove(trace_tmp_.c_str());
+    throw error(fmt::format("cannot write the trace file '{}'", opt_.trace_path));
+  }
+}
+
+std::string ros_robot::report_text(double wall) {
+  nlohmann::json r;
+  const nlohmann::json* sim = matching_report();
+  if (sim) {
+    r = *sim;
+  } else {
+    // A robot without a simulator behind it: what happened in the world is not known here.
+    for (const char* k :
+         {"deliveries_requested", "deliveries_completed", "wrong_location", "collisions",
+          "position_rmse_m", "position_error_max_m", "delivery_error_max_m", "orientation_rmse_rad",
+          "gesture_test_examples", "gesture_error_rate", "distance_m", "people_entered"})
+      r[k] = nullptr;
+    r["sim_seconds"] = time();
+    r["scans"] = scans_read_;
+    r["horns"] = horns_;
+    r["button_presses"] = presses_;
+    r["unattributed_train_calls"] = unattributed_;
+  }
+  // The program's estimates reach the backend, not the simulator: their figures are its own.
+  auto rmse = [](double sq, long n) -> nlohmann::json {
+    if (n == 0) return nullptr;
+    return std::sqrt(sq / static_cast<double>(n));
+  };
+  if (n_x_ > 0 || n_y_ > 0) {
+    r["position_rmse_m"] = std::sqrt((n_x_ ? sq_x_ / n_x_ : 0.0) + (n_y_ ? sq_y_ / n_y_ : 0.0));
+    r["position_samples"] = std::max(n_x_, n_y_);
+  }
+  if (n_theta_ > 0 || n_alpha_ > 0) {
+    r["theta_rmse_rad"] = rmse(sq_theta_, n_theta_);
+    r["alpha_rmse_rad"] = rmse(sq_alpha_, n_alpha_);
+    r["orientation_source"] = n_theta_ > 0 ? "theta" : "alpha";
+    r["orientation_rmse_rad"] =
+        n_theta_ > 0 ? rmse(sq_theta_, n_theta_) : rmse(sq_alpha_, n_alpha_);
+  }
+  r["unattributed_train_calls"] = unattributed_;
+  r["wall_seconds"] = wall;
+  const double sim_s = r["sim_seconds"].is_number() ? r["sim_seconds"].get<double>() : time();
+  r["real_time_factor"] = wall > 0 ? sim_s / wall : 0.0;
+  r["training"] = opt_.training;
+  r["time_limit_s"] = opt_.time_limit;
+  r["robot"] = "ros";
+  r["ros"] = {
+      {"node", ros::this_node::getName()},
+      {"simulator_report", sim != nullptr},
+      {"scans_read", scans_read_},
+      {"scans_received", scan_seq_},
+      {"every_scan", every_scan_},
+      {"commands_sent", commands_sent_},
+      {"odometry_jumps", odom_jumps_},
+      {"stops_while_waiting", stops_},
+      {"ended_by_timeout", ended_by_timeout_},
+      {"horns", horns_},
+      {"button_presses", presses_},
+  };
+  return r.dump(2) + "\n";
+}
+
+void ros_robot::write(const std::string& path, const std::string& text) {
+  if (opt_.write_file) opt_.write_file(path, text);
+}
+
+} // namespace ces::ros_backend
