@@ -81,6 +81,25 @@ node_params read_params(ros::NodeHandle& p) {
   return n;
 }
 
+// A nav_msgs/Odometry of base_link in `frame_id`: the planar pose (m, rad) and the twist's
+// forward (m/s) and turning (rad/s) speeds. The odometry and the ground truth are both sent so.
+rosmsg::Odometry odometry_message(const ros::Time& stamp, const char* frame_id,
+                                  const rosconv::planar_pose& pose, double forward_m_s,
+                                  double turn_rad_s) {
+  rosmsg::Odometry m;
+  m.header.stamp = stamp;
+  m.header.frame_id = frame_id;
+  m.child_frame_id = "base_link";
+  m.pose.pose.position.x = pose.x;
+  m.pose.pose.position.y = pose.y;
+  const rosconv::quaternion q = rosconv::quaternion_of_yaw(pose.theta);
+  m.pose.pose.orientation.x = q.x, m.pose.pose.orientation.y = q.y;
+  m.pose.pose.orientation.z = q.z, m.pose.pose.orientation.w = q.w;
+  m.twist.twist.linear.x = forward_m_s;
+  m.twist.twist.angular.z = turn_rad_s;
+  return m;
+}
+
 class sim_node {
 public:
   explicit sim_node(const node_params& p) : p_(p), sim_(make_world(p), make_options(p)) {
@@ -267,19 +286,9 @@ private:
     publish_clock(t);
 
     odom_pose_ = rosconv::integrate_odometry(odom_pose_, o.rotation, o.transl / 100);
-    rosmsg::Odometry od;
-    od.header.stamp = stamp;
-    od.header.frame_id = "odom";
-    od.child_frame_id = "base_link";
-    od.pose.pose.position.x = odom_pose_.x;
-    od.pose.pose.position.y = odom_pose_.y;
-    const rosconv::quaternion q = rosconv::quaternion_of_yaw(odom_pose_.theta);
-    od.pose.pose.orientation.x = q.x, od.pose.pose.orientation.y = q.y;
-    od.pose.pose.orientation.z = q.z, od.pose.pose.orientation.w = q.w;
     const double period = sim_.get_world().timing.scan_period;
-    od.twist.twist.linear.x = o.transl / 100 / period;
-    od.twist.twist.angular.z = o.rotation / period;
-    odom_pub_.publish(od);
+    odom_pub_.publish(
+        odometry_message(stamp, "odom", odom_pose_, o.transl / 100 / period, o.rotation / period));
 
     rosmsg::Image im;
     im.header.stamp = stamp;
@@ -294,19 +303,8 @@ private:
     image_pub_.publish(im);
 
     const pose2 truth = sim_.true_pose();
-    rosmsg::Odometry gt;
-    gt.header.stamp = stamp;
-    gt.header.frame_id = "world";
-    gt.child_frame_id = "base_link";
-    gt.pose.pose.position.x = truth.x;
-    gt.pose.pose.position.y = truth.y;
-    const rosconv::quaternion tq = rosconv::quaternion_of_yaw(truth.theta);
-    gt.pose.pose.orientation.x = tq.x, gt.pose.pose.orientation.y = tq.y;
-    gt.pose.pose.orientation.z = tq.z, gt.pose.pose.orientation.w = tq.w;
-    const vec2 v = sim_.true_velocity();
-    gt.twist.twist.linear.x = v.x;
-    gt.twist.twist.angular.z = v.y;
-    truth_pub_.publish(gt);
+    const vec2 v = sim_.true_velocity(); // m/s, rad/s
+    truth_pub_.publish(odometry_message(stamp, "world", {truth.x, truth.y, truth.theta}, v.x, v.y));
 
     rosmsg::Joy label;
     label.header.stamp = stamp;
