@@ -28,11 +28,13 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 # The backend uses only the runtime's headers (the robot interface): linking the static runtime
 # into it would give a program two copies of the runtime's state. --no-undefined keeps it so.
-add_library(ces_ros SHARED src/ros_robot.cpp src/ros_callbacks.cpp src/ros_trace_report.cpp)
+add_library(ces_ros SHARED src/ros_robot.cpp src/ros_callbacks.cpp src/ros_trace_report.cpp
+                           $<TARGET_OBJECTS:ces_atomic_file>) # the trace's atomic write
 add_library(ces::ros ALIAS ces_ros)
 set_target_properties(ces_ros PROPERTIES OUTPUT_NAME ces_ros EXPORT_NAME ros)
 target_compile_features(ces_ros PUBLIC cxx_std_20)
-target_include_directories(ces_ros PRIVATE $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
+target_include_directories(ces_ros PRIVATE $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>
+                           $<TARGET_PROPERTY:ces_atomic_file,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(ces_ros PRIVATE PkgConfig::CES_ROSCPP fmt::fmt nlohmann_json::nlohmann_json
                       INTERFACE ces::runtime)
 target_link_options(ces_ros PRIVATE -Wl,--no-undefined)

@@ -19,6 +19,7 @@
 // and the report).
 #pragma once
 
+#include "atomic_file.hpp"
 #include "convert.hpp"
 
 #include <ces/error.hpp>
@@ -251,8 +252,7 @@ private:
   double sq_x_ = 0, sq_y_ = 0, sq_theta_ = 0, sq_alpha_ = 0;
   long n_x_ = 0, n_y_ = 0, n_theta_ = 0, n_alpha_ = 0;
 
-  std::FILE* trace_ = nullptr;
-  std::string trace_tmp_;
+  std::unique_ptr<detail::atomic_file> trace_;
   bool line_open_ = false;
   std::map<std::string, double> line_targets_;
   std::map<std::string, std::pair<double, double>> line_estimates_;

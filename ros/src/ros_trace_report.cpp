@@ -43,10 +43,12 @@ const nlohmann::json* ros_robot::matching_report() {
   return nullptr;
 }
 
+// The trace's temporary is created at the start (an unwritable path fails before the run) and
+// put in place when the run ends (the runtime's atomic-write helper).
 void ros_robot::open_trace() {
-  trace_tmp_ = fmt::format("{}.tmp.{}", opt_.trace_path, static_cast<long>(::getpid()));
-  trace_ = std::fopen(trace_tmp_.c_str(), "wb");
-  if (!trace_) throw error(fmt::format("cannot write the trace file '{}'", trace_tmp_));
+  trace_ = std::make_unique<detail::atomic_file>(
+      opt_.trace_path, fmt::format("cannot write the trace file '{}'", opt_.trace_path),
+      "trace file");
 }
 
 void ros_robot::close_line() {
@@ -79,9 +81,8 @@ void ros_robot::close_line() {
   for (const auto& [k, v] : line_estimates_) est[k] = {v.first, v.second};
   j["estimates"] = est;
   j["values"] = line_values_;
-  const std::string line = j.dump() + "\n";
-  if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size())
-    throw error(fmt::format("cannot write the trace file '{}'", trace_tmp_));
+  trace_->sink().buffer() += j.dump() + "\n";
+  trace_->sink().maybe_flush();
   line_targets_.clear();
   line_estimates_.clear();
   line_values_.clear();
@@ -92,13 +93,9 @@ void ros_robot::close_line() {
 void ros_robot::close_trace() {
   if (!trace_) return;
   close_line();
-  const bool ok = std::fflush(trace_) == 0 && ::fsync(::fileno(trace_)) == 0;
-  std::fclose(trace_);
-  trace_ = nullptr;
-  if (!ok || std::rename(trace_tmp_.c_str(), opt_.trace_path.c_str()) != 0) {
-    std::remove(trace_tmp_.c_str());
-    throw error(fmt::format("cannot write the trace file '{}'", opt_.trace_path));
-  }
+  // Once closed the run has no trace, also when putting it in place fails.
+  const std::unique_ptr<detail::atomic_file> file = std::move(trace_);
+  file->commit();
 }
 
 std::string ros_robot::report_text(double wall) {
