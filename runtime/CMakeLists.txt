@@ -4,6 +4,7 @@ add_library(ces_runtime
   src/atomic_file.cpp
   src/config.cpp
   src/density.cpp
+  src/draws.cpp
   src/engine.cpp
   src/library.cpp
   src/multiply.cpp
@@ -11,6 +12,7 @@ add_library(ces_runtime
   src/prob.cpp
   src/program.cpp
   src/ros_loader.cpp
+  src/vector_math.cpp
 )
 add_library(ces::runtime ALIAS ces_runtime)
 set_target_properties(ces_runtime PROPERTIES OUTPUT_NAME ces EXPORT_NAME runtime
@@ -25,6 +27,29 @@ find_package(Threads REQUIRED) # the sample loops' worker pool (parallel.hpp)
 target_link_libraries(ces_runtime PUBLIC fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
                       PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:CLI11::CLI11>)
 target_compile_options(ces_runtime PRIVATE -Wall -Wextra)
+
+# The random engine and the vectorised math (docs/runtime.md, "Random draws", "Elementwise
+# math"): Random123's counter-based ARS and Philox (librandom123-dev, header-only) and SLEEF's vector
+# functions (libsleef-dev). Both stay private: no public header includes them. SLEEF is linked
+# through the imported target ces_sleef, which the installed package config defines again for
+# consumers of the static library (cmake/CESConfig.cmake.in).
+find_path(CES_RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+find_path(CES_SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+find_library(CES_SLEEF_LIBRARY sleef REQUIRED)
+if(NOT TARGET ces_sleef)
+  add_library(ces_sleef UNKNOWN IMPORTED)
+  set_target_properties(ces_sleef PROPERTIES IMPORTED_LOCATION "${CES_SLEEF_LIBRARY}"
+                                             INTERFACE_INCLUDE_DIRECTORIES "${CES_SLEEF_INCLUDE_DIR}")
+endif()
+target_include_directories(ces_runtime PRIVATE ${CES_RANDOM123_INCLUDE_DIR})
+target_link_libraries(ces_runtime PRIVATE ces_sleef)
+# The AVX2 kernels: the one file built for AVX2 + FMA, called only when the CPU has both.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_sources(ces_runtime PRIVATE src/simd_avx2.cpp src/ars_aesni.cpp)
+  set_source_files_properties(src/simd_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  # The engine's ARS blocks: the one file built for AES-NI, called only when the CPU has it.
+  set_source_files_properties(src/ars_aesni.cpp PROPERTIES COMPILE_OPTIONS "-maes;-msse4.1")
+endif()
 
 # --robot ros loads libces_ros.so at run time (ros/); the installed copy is one place it looks.
 set_property(SOURCE src/ros_loader.cpp APPEND PROPERTY COMPILE_DEFINITIONS

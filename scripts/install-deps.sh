@@ -8,6 +8,7 @@ packages=(
   clang-14 libclang-14-dev llvm-14-dev      # cesc: Clang 14 libtooling
   libclang-rt-14-dev                        # libFuzzer and sanitizer runtimes (fuzz, asan presets)
   libeigen3-dev libfmt-dev                  # runtime
+  librandom123-dev libsleef-dev             # the random engine (Philox) and the vector math
   catch2 libbenchmark-dev                   # tests and benchmarks
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures

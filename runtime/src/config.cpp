@@ -1,4 +1,5 @@
-// Configuration and the single random engine (see config.hpp for the why).
+// Configuration and the single random engine (see config.hpp for the why, random.hpp for the
+// engine: a counter-based generator keyed by the seed, one position in its stream of blocks).
 #include <ces/config.hpp>
 #include <ces/error.hpp>
 
@@ -11,7 +12,6 @@
 #endif
 #include <cstdlib>
 #include <limits>
-#include <random>
 #include <string>
 
 #include "random.hpp"
@@ -43,14 +43,25 @@ double parse_env_positive(const char* name) {
 constexpr std::uint64_t default_seed = 1;
 constexpr std::uint64_t max_samples = std::numeric_limits<std::uint32_t>::max();
 
+// The position in the stream: the next block to read, and the words of the block scalar draws
+// are reading (word_index == 4: none left).
 struct engine_state {
   std::uint64_t seed = default_seed;
-  std::mt19937_64 engine{default_seed};
+  std::uint64_t next_block = 0;
+  detail::stream_block words{};
+  unsigned word_index = 4;
+  // A Box-Muller pair's second value, returned by the next standard_normal().
+  double spare_normal = 0.0;
+  bool has_spare_normal = false;
   engine_state() {
-    if (std::getenv("CES_SEED")) {
+    if (std::getenv("CES_SEED"))
       seed = parse_env_uint("CES_SEED", 0, std::numeric_limits<std::uint64_t>::max());
-      engine.seed(seed);
-    }
+  }
+  void restart(std::uint64_t s) {
+    seed = s;
+    next_block = 0;
+    word_index = 4;
+    has_spare_normal = false;
   }
 };
 
@@ -83,16 +94,32 @@ runtime_config& config() {
   return c;
 }
 
-void seed(std::uint64_t s) {
-  state().seed = s;
-  state().engine.seed(s);
-}
+void seed(std::uint64_t s) { state().restart(s); }
 
 std::uint64_t current_seed() { return state().seed; }
 
 namespace detail {
 
-std::mt19937_64& engine() { return state().engine; }
+scalar_engine::result_type scalar_engine::operator()() {
+  engine_state& s = state();
+  if (s.word_index == 4) {
+    s.words = block(s.seed, s.next_block++);
+    s.word_index = 0;
+  }
+  return s.words.word[s.word_index++];
+}
+
+scalar_engine& engine() {
+  static scalar_engine e;
+  return e;
+}
+
+bulk_stream reserve_blocks(std::uint64_t blocks) {
+  engine_state& s = state();
+  const bulk_stream r{s.seed, s.next_block};
+  s.next_block += blocks;
+  return r;
+}
 
 std::size_t sample_count() {
   const std::size_t n = config().samples;
@@ -101,13 +128,38 @@ std::size_t sample_count() {
   return n;
 }
 
-double uniform01() { return std::uniform_real_distribution<double>(0.0, 1.0)(engine()); }
+double uniform01() { return to_unit_interval(engine()()); }
 
+// Lemire's multiply-and-reject: the high word of w * n is uniform in [0, n) once the low words
+// that would favour some results (those below 2^64 mod n) are rejected.
 std::uint64_t uniform_index(std::uint64_t n) {
-  return std::uniform_int_distribution<std::uint64_t>(0, n - 1)(engine());
+  if (n == 0) throw error("ces::detail::uniform_index(n): n must be at least 1");
+  unsigned __int128 m = static_cast<unsigned __int128>(engine()()) * n;
+  auto low = static_cast<std::uint64_t>(m);
+  if (low < n) {
+    const std::uint64_t threshold = (0 - n) % n;
+    while (low < threshold) {
+      m = static_cast<unsigned __int128>(engine()()) * n;
+      low = static_cast<std::uint64_t>(m);
+    }
+  }
+  return static_cast<std::uint64_t>(m >> 64);
 }
 
-double standard_normal() { return std::normal_distribution<double>(0.0, 1.0)(engine()); }
+double standard_normal() {
+  engine_state& s = state();
+  if (s.has_spare_normal) {
+    s.has_spare_normal = false;
+    return s.spare_normal;
+  }
+  const double u1 = to_open_unit_interval(engine()());
+  const double u2 = to_unit_interval(engine()());
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double angle = 2.0 * M_PI * u2;
+  s.spare_normal = r * std::sin(angle);
+  s.has_spare_normal = true;
+  return r * std::cos(angle);
+}
 
 } // namespace detail
 } // namespace ces

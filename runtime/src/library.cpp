@@ -43,6 +43,17 @@ struct mass_fn final : detail::log_density<int> {
   F f;
 };
 
+// N values drawn in bulk by fill(out, n) (random.hpp), with the density log_pdf. The bulk draws
+// are finite by construction (their uniforms are never 0 where a logarithm is taken).
+template <class Fill, class F>
+prob<double> sampled_bulk(Fill fill, F log_pdf) {
+  const std::size_t n = detail::sample_count();
+  std::vector<double> v(n);
+  fill(v.data(), n);
+  return prob<double>::from_checked_samples(std::move(v), {},
+                                            std::make_shared<density_fn<F>>(log_pdf));
+}
+
 template <class Dist, class F>
 prob<double> sampled_continuous(Dist dist, F log_pdf) {
   const std::size_t n = detail::sample_count();
@@ -76,8 +87,8 @@ prob<double> UNIFORM1D(double a, double b) {
   require_finite("UNIFORM1D", "b", b);
   require(b > a, fmt::format("UNIFORM1D(a, b): b = {} must be greater than a = {}", b, a));
   const double log_p = -std::log(b - a);
-  return sampled_continuous(std::uniform_real_distribution<double>(a, b),
-                            [a, b, log_p](double v) { return v >= a && v <= b ? log_p : neg_inf; });
+  return sampled_bulk([a, b](double* out, std::size_t n) { detail::draw_uniform(out, n, a, b); },
+                      [a, b, log_p](double v) { return v >= a && v <= b ? log_p : neg_inf; });
 }
 
 prob<double> NORMAL1D(double mean, double variance) {
@@ -89,10 +100,11 @@ prob<double> NORMAL1D(double mean, double variance) {
   if (variance == 0.0) return prob<double>(mean);
   const double sd = std::sqrt(variance);
   const double log_norm = -0.5 * std::log(2.0 * M_PI * variance);
-  return sampled_continuous(std::normal_distribution<double>(mean, sd),
-                            [mean, variance, log_norm](double v) {
-                              return log_norm - 0.5 * (v - mean) * (v - mean) / variance;
-                            });
+  return sampled_bulk(
+      [mean, sd](double* out, std::size_t n) { detail::draw_normal(out, n, mean, sd); },
+      [mean, variance, log_norm](double v) {
+        return log_norm - 0.5 * (v - mean) * (v - mean) / variance;
+      });
 }
 
 prob<int> BERNOULLI(double p) {
@@ -118,9 +130,9 @@ prob<double> EXPONENTIAL(double rate) {
   require(std::isfinite(rate) && rate > 0.0,
           fmt::format("EXPONENTIAL(rate): rate = {} must be a finite number > 0", rate));
   const double log_rate = std::log(rate);
-  return sampled_continuous(std::exponential_distribution<double>(rate), [rate, log_rate](double v) {
-    return v >= 0.0 ? log_rate - rate * v : neg_inf;
-  });
+  return sampled_bulk(
+      [rate](double* out, std::size_t n) { detail::draw_exponential(out, n, rate); },
+      [rate, log_rate](double v) { return v >= 0.0 ? log_rate - rate * v : neg_inf; });
 }
 
 prob<double> GAMMA(double shape, double scale) {
@@ -142,7 +154,7 @@ prob<double> BETA(double a, double b) {
   // X / (X + Y) with X ~ Gamma(a), Y ~ Gamma(b) is Beta(a, b).
   struct beta_dist {
     std::gamma_distribution<double> x, y;
-    double operator()(std::mt19937_64& e) {
+    double operator()(detail::scalar_engine& e) {
       const double gx = x(e), gy = y(e);
       return gx / (gx + gy);
     }

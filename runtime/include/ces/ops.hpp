@@ -8,18 +8,22 @@
 // (both sampled, N samples each) vectorises like a hand-written loop. On plain arithmetic
 // operands the sample loops of large N are shared among threads (parallel.hpp): each sample is
 // computed by the same operations whatever the thread count, so results stay bit-identical.
+// The lifted sin, cos, exp, log, sqrt, atan2, ... of prob<double> run on the vectorised functions
+// of vector_math.hpp (SLEEF, at most 1 ULP from the correctly rounded result).
 #pragma once
 
 #include <ces/engine.hpp>
 #include <ces/learn.hpp>
 #include <ces/parallel.hpp>
 #include <ces/prob.hpp>
+#include <ces/vector_math.hpp>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <span>
 #include <type_traits>
 
 namespace ces {
@@ -58,6 +62,18 @@ bool sample_loop(std::size_t n, Body&& body) {
   }
 }
 
+// The result of a map of x: out[k] is the image of x's value k (exact stays exact, weights and
+// scores are kept).
+template <class T, class R>
+prob<R> mapped(const prob<T>& x, std::vector<R> out) {
+  if (x.is_exact()) {
+    std::vector<double> p(out.size());
+    for (std::size_t i = 0; i < out.size(); ++i) p[i] = x.weight(i);
+    return prob<R>::from_weighted_atoms(std::move(out), std::move(p), x.scores());
+  }
+  return prob<R>::from_checked_samples(std::move(out), x.weights(), {}, x.scores());
+}
+
 // map: apply f to every value. Exact stays exact (equal results merge); weights are kept.
 // Pure: f is plain arithmetic (pure_operands_v).
 template <bool Pure = false, class T, class F>
@@ -81,12 +97,22 @@ auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
     }
   }
   if (nan_seen) throw_nan_result();
-  if (x.is_exact()) {
-    std::vector<double> p(xv.size());
-    for (std::size_t i = 0; i < xv.size(); ++i) p[i] = x.weight(i);
-    return prob<R>::from_weighted_atoms(std::move(out), std::move(p), x.scores());
-  }
-  return prob<R>::from_checked_samples(std::move(out), x.weights(), {}, x.scores());
+  return mapped(x, std::move(out));
+}
+
+// f over a prob<double>'s values through the vectorised apply_elementwise.
+template <class Apply>
+prob<double> map_elementwise(const prob<double>& x, Apply apply) {
+  const auto& xv = x.values();
+  std::vector<double> out(xv.size());
+  const bool nan_seen = sample_loop<true>(xv.size(), [&](std::size_t b, std::size_t e) {
+    apply(std::span<const double>(xv.data() + b, e - b), std::span<double>(out.data() + b, e - b));
+    bool nan = false;
+    for (std::size_t k = b; k < e; ++k) nan |= std::isnan(out[k]);
+    return nan;
+  });
+  if (nan_seen) throw_nan_result();
+  return mapped(x, std::move(out));
 }
 
 // Scores of a joint draw: the sum of each source's scores at the sample it contributed.
@@ -102,9 +128,15 @@ scores_ptr joint_scores(const std::vector<const scores_ptr*>& sources, std::size
   return total;
 }
 
+// No vectorised form of a combine's function.
+struct no_bulk {};
+
 // combine: f on independent draws of x and y. Pure: f is plain arithmetic (pure_operands_v).
-template <bool Pure = false, class T, class U, class F>
-auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F, T, U>> {
+// bulk, when given, computes f over contiguous runs: bulk(a, b, out, count) sets out[i] =
+// f(a[i], b[i]) for i < count, as f itself would up to the vectorised function's accuracy.
+template <bool Pure = false, class T, class U, class F, class Bulk = no_bulk>
+auto combine(const prob<T>& x, const prob<U>& y, F f, Bulk bulk = {})
+    -> prob<combine_result_t<F, T, U>> {
   using R = combine_result_t<F, T, U>;
   const std::array<source_desc, 2> src{
       source_desc{x.size(), x.is_exact(), x.weights().empty() ? nullptr : x.weights().data()},
@@ -142,8 +174,14 @@ auto combine(const prob<T>& x, const prob<U>& y, F f) -> prob<combine_result_t<F
     nan_seen = sample_loop<split_v<Pure, R>>(n, [&](std::size_t lo, std::size_t hi) {
       bool nan = false;
       const std::size_t mid = std::min(std::max(lo, first), hi);
-      for (std::size_t k = lo; k < mid; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
-      for (std::size_t k = mid; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
+      if constexpr (!std::is_same_v<Bulk, no_bulk>) {
+        bulk(xv.data() + lo, yv.data() + lo + off, out.data() + lo, mid - lo);
+        bulk(xv.data() + mid, yv.data() + mid - first, out.data() + mid, hi - mid);
+        for (std::size_t k = lo; k < hi; ++k) nan |= is_nan_value(out[k]);
+      } else {
+        for (std::size_t k = lo; k < mid; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
+        for (std::size_t k = mid; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
+      }
       return nan;
     });
   } else {
@@ -287,16 +325,30 @@ prob<T> operator--(prob<T>& x, int) {
   auto NAME(const prob<T>& x) {                                                                  \
     return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return std::NAME(a); }); \
   }
-CES_DETAIL_LIFT_UNARY(sin)
-CES_DETAIL_LIFT_UNARY(cos)
-CES_DETAIL_LIFT_UNARY(tan)
-CES_DETAIL_LIFT_UNARY(asin)
-CES_DETAIL_LIFT_UNARY(acos)
-CES_DETAIL_LIFT_UNARY(atan)
-CES_DETAIL_LIFT_UNARY(exp)
-CES_DETAIL_LIFT_UNARY(log)
-CES_DETAIL_LIFT_UNARY(log10)
-CES_DETAIL_LIFT_UNARY(sqrt)
+// ... and on prob<double>, vectorised (vector_math.hpp).
+#define CES_DETAIL_LIFT_UNARY_VECTORISED(NAME)                                                   \
+  template <class T>                                                                             \
+    requires requires(const T& a) { std::NAME(a); }                                              \
+  auto NAME(const prob<T>& x) {                                                                  \
+    if constexpr (std::is_same_v<T, double>)                                                     \
+      return detail::map_elementwise(x, [](std::span<const double> in, std::span<double> out) {  \
+        detail::apply_elementwise(detail::elementwise::NAME, in, out);                           \
+      });                                                                                        \
+    else                                                                                         \
+      return detail::map<detail::pure_operands_v<T, T>>(x,                                       \
+                                                        [](const T& a) { return std::NAME(a); }); \
+  }
+CES_DETAIL_LIFT_UNARY_VECTORISED(sin)
+CES_DETAIL_LIFT_UNARY_VECTORISED(cos)
+CES_DETAIL_LIFT_UNARY_VECTORISED(tan)
+CES_DETAIL_LIFT_UNARY_VECTORISED(asin)
+CES_DETAIL_LIFT_UNARY_VECTORISED(acos)
+CES_DETAIL_LIFT_UNARY_VECTORISED(atan)
+CES_DETAIL_LIFT_UNARY_VECTORISED(exp)
+CES_DETAIL_LIFT_UNARY_VECTORISED(log)
+CES_DETAIL_LIFT_UNARY_VECTORISED(log10)
+CES_DETAIL_LIFT_UNARY_VECTORISED(sqrt)
+#undef CES_DETAIL_LIFT_UNARY_VECTORISED
 CES_DETAIL_LIFT_UNARY(fabs)
 CES_DETAIL_LIFT_UNARY(abs)
 CES_DETAIL_LIFT_UNARY(floor)
@@ -333,6 +385,24 @@ auto lifted_max(const A& a, const B& b) -> std::common_type_t<A, B> {
 }
 } // namespace detail
 
+// atan2 on two prob<double> or a prob<double> and a double: vectorised (vector_math.hpp).
+inline prob<double> atan2(const prob<double>& y, const prob<double>& x) {
+  return detail::combine<true>(
+      y, x, [](double a, double b) { return std::atan2(a, b); },
+      [](const double* a, const double* b, double* out, std::size_t n) {
+        detail::apply_elementwise(detail::elementwise2::atan2, {a, n}, {b, n}, {out, n});
+      });
+}
+inline prob<double> atan2(const prob<double>& y, double x) {
+  return detail::map_elementwise(y, [x](std::span<const double> in, std::span<double> out) {
+    detail::apply_elementwise(detail::elementwise2::atan2, in, {&x, 1}, out);
+  });
+}
+inline prob<double> atan2(double y, const prob<double>& x) {
+  return detail::map_elementwise(x, [y](std::span<const double> in, std::span<double> out) {
+    detail::apply_elementwise(detail::elementwise2::atan2, {&y, 1}, in, out);
+  });
+}
 CES_DETAIL_LIFT_BINARY(atan2, std::atan2)
 CES_DETAIL_LIFT_BINARY(pow, std::pow)
 CES_DETAIL_LIFT_BINARY(fmod, std::fmod)

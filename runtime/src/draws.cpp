@@ -1,0 +1,112 @@
+// Bulk draws of the library distributions (declared in random.hpp): the words of the reserved
+// blocks turned into uniform, normal and exponential values, in tiles that the AVX2
+// kernels (simd_avx2.cpp) transform four at a time, on several threads for large n.
+//
+// Reproducibility: value k of a draw is computed from the words its index selects and by the same
+// code whatever the chunk it falls in (a partial group of four is padded), so the result does not
+// depend on the thread count. Box-Muller rather than a ziggurat: it has no rejection, so a value's
+// words follow from its index, and it maps onto vector log and sincos.
+#include <ces/parallel.hpp>
+#include <ces/vector_math.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "random.hpp"
+#include "simd_avx2.hpp"
+
+namespace ces::detail {
+namespace {
+
+// Values per tile: small enough for the stack and the L1 cache.
+constexpr std::size_t tile = 256;
+
+// out[i] = word first_word + i of the stream s, for i < count.
+void fill_words(const bulk_stream& s, std::uint64_t first_word, std::size_t count,
+                std::uint64_t* out) {
+  const std::uint64_t first_block = first_word / 4;
+  const auto skip = static_cast<std::size_t>(first_word % 4);
+  const std::size_t blocks = (skip + count + 3) / 4;
+  if (skip == 0 && count % 4 == 0) {
+    fill_blocks(s.key, s.first_block + first_block, blocks, out);
+    return;
+  }
+  std::uint64_t words[4 * (2 * tile / 4 + 2)];
+  fill_blocks(s.key, s.first_block + first_block, blocks, words);
+  std::copy(words + skip, words + skip + count, out);
+}
+
+std::uint64_t blocks_for_words(std::uint64_t words) { return (words + 3) / 4; }
+
+} // namespace
+
+void draw_uniform(double* out, std::size_t n, double a, double b) {
+  const bulk_stream s = reserve_blocks(blocks_for_words(n));
+  const double width = b - a;
+  parallel_for(n, [&](std::size_t lo, std::size_t hi) {
+    std::uint64_t w[tile];
+    for (std::size_t k = lo; k < hi; k += tile) {
+      const std::size_t m = std::min(tile, hi - k);
+      fill_words(s, k, m, w);
+      for (std::size_t i = 0; i < m; ++i) out[k + i] = a + width * to_unit_interval(w[i]);
+    }
+  });
+}
+
+void draw_normal(double* out, std::size_t n, double mean, double sd) {
+  const std::size_t pairs = (n + 1) / 2;
+  const bulk_stream s = reserve_blocks(blocks_for_words(2 * std::uint64_t{pairs}));
+  const bool vector = vector_math_available();
+  parallel_for(n, [&](std::size_t lo, std::size_t hi) {
+    std::uint64_t w[2 * tile];
+    double u1[tile], u2[tile], z[2 * tile];
+    const std::size_t last_pair = (hi + 1) / 2;
+    for (std::size_t p = lo / 2; p < last_pair; p += tile) {
+      const std::size_t m = std::min(tile, last_pair - p), padded = (m + 3) / 4 * 4;
+      fill_words(s, 2 * std::uint64_t{p}, 2 * m, w);
+      for (std::size_t i = 0; i < m; ++i) {
+        u1[i] = to_open_unit_interval(w[2 * i]);
+        u2[i] = to_unit_interval(w[2 * i + 1]);
+      }
+      // Values 2p .. 2(p + m) - 1, of which those in [lo, hi) are this chunk's.
+      const std::size_t first = 2 * p, end = first + 2 * m;
+      const bool inside = first >= lo && end <= hi && padded == m;
+      double* target = inside ? out + first : z;
+      if (vector) {
+        for (std::size_t i = m; i < padded; ++i) u1[i] = u2[i] = 0.5;
+        avx2::box_muller(u1, u2, target, padded, mean, sd);
+      } else {
+        for (std::size_t i = 0; i < m; ++i) {
+          const double r = std::sqrt(-2.0 * std::log(u1[i])), angle = 2.0 * M_PI * u2[i];
+          target[2 * i] = mean + sd * r * std::cos(angle);
+          target[2 * i + 1] = mean + sd * r * std::sin(angle);
+        }
+      }
+      if (!inside)
+        for (std::size_t k = std::max(first, lo); k < std::min(end, hi); ++k) out[k] = z[k - first];
+    }
+  });
+}
+
+void draw_exponential(double* out, std::size_t n, double rate) {
+  const bulk_stream s = reserve_blocks(blocks_for_words(n));
+  const bool vector = vector_math_available();
+  parallel_for(n, [&](std::size_t lo, std::size_t hi) {
+    std::uint64_t w[tile];
+    double u[tile], v[tile];
+    for (std::size_t k = lo; k < hi; k += tile) {
+      const std::size_t m = std::min(tile, hi - k), padded = (m + 3) / 4 * 4;
+      fill_words(s, k, m, w);
+      for (std::size_t i = 0; i < m; ++i) u[i] = to_open_unit_interval(w[i]);
+      for (std::size_t i = m; i < padded; ++i) u[i] = 0.5;
+      if (vector) {
+        avx2::exponential(u, v, padded, rate);
+      } else {
+        for (std::size_t i = 0; i < m; ++i) v[i] = -std::log(u[i]) / rate;
+      }
+      std::copy(v, v + m, out + k);
+    }
+  });
+}
+
+} // namespace ces::detail
