@@ -5,6 +5,7 @@ include(Catch)
 add_executable(ces_runtime_tests
   runtime/main.cpp
   runtime/test_determinism.cpp
+  runtime/test_draws.cpp
   runtime/test_errors.cpp
   runtime/test_exact.cpp
   runtime/test_learning.cpp
@@ -12,6 +13,7 @@ add_executable(ces_runtime_tests
   runtime/test_problock.cpp
   runtime/test_statistics.cpp
   runtime/test_threads.cpp
+  runtime/test_vector_math.cpp
 )
 target_link_libraries(ces_runtime_tests PRIVATE ces::runtime Catch2::Catch2)
 target_compile_options(ces_runtime_tests PRIVATE -Wall -Wextra)

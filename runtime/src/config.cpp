@@ -94,9 +94,13 @@ runtime_config& config() {
   return c;
 }
 
-void seed(std::uint64_t s) { state().restart(s); }
+void seed(std::uint64_t s) {
+  state().restart(s);
+}
 
-std::uint64_t current_seed() { return state().seed; }
+std::uint64_t current_seed() {
+  return state().seed;
+}
 
 namespace detail {
 
@@ -128,7 +132,9 @@ std::size_t sample_count() {
   return n;
 }
 
-double uniform01() { return to_unit_interval(engine()()); }
+double uniform01() {
+  return to_unit_interval(engine()());
+}
 
 // Lemire's multiply-and-reject: the high word of w * n is uniform in [0, n) once the low words
 // that would favour some results (those below 2^64 mod n) are rejected.

@@ -36,7 +36,9 @@ void fill_words(const bulk_stream& s, std::uint64_t first_word, std::size_t coun
   std::copy(words + skip, words + skip + count, out);
 }
 
-std::uint64_t blocks_for_words(std::uint64_t words) { return (words + 3) / 4; }
+std::uint64_t blocks_for_words(std::uint64_t words) {
+  return (words + 3) / 4;
+}
 
 } // namespace
 

@@ -141,16 +141,17 @@ prob<double> GAMMA(double shape, double scale) {
   require(std::isfinite(scale) && scale > 0.0,
           fmt::format("GAMMA(shape, scale): scale = {} must be a finite number > 0", scale));
   const double log_norm = -std::lgamma(shape) - shape * std::log(scale);
-  return sampled_continuous(std::gamma_distribution<double>(shape, scale),
-                            [shape, scale, log_norm](double v) {
-                              return v > 0.0 ? log_norm + (shape - 1.0) * std::log(v) - v / scale
-                                             : neg_inf;
-                            });
+  return sampled_continuous(
+      std::gamma_distribution<double>(shape, scale), [shape, scale, log_norm](double v) {
+        return v > 0.0 ? log_norm + (shape - 1.0) * std::log(v) - v / scale : neg_inf;
+      });
 }
 
 prob<double> BETA(double a, double b) {
-  require(std::isfinite(a) && a > 0.0, fmt::format("BETA(a, b): a = {} must be a finite number > 0", a));
-  require(std::isfinite(b) && b > 0.0, fmt::format("BETA(a, b): b = {} must be a finite number > 0", b));
+  require(std::isfinite(a) && a > 0.0,
+          fmt::format("BETA(a, b): a = {} must be a finite number > 0", a));
+  require(std::isfinite(b) && b > 0.0,
+          fmt::format("BETA(a, b): b = {} must be a finite number > 0", b));
   // X / (X + Y) with X ~ Gamma(a), Y ~ Gamma(b) is Beta(a, b).
   struct beta_dist {
     std::gamma_distribution<double> x, y;
@@ -160,13 +161,12 @@ prob<double> BETA(double a, double b) {
     }
   };
   const double log_norm = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b);
-  return sampled_continuous(beta_dist{std::gamma_distribution<double>(a, 1.0),
-                                      std::gamma_distribution<double>(b, 1.0)},
-                            [a, b, log_norm](double v) {
-                              return v > 0.0 && v < 1.0
-                                         ? log_norm + (a - 1.0) * std::log(v) + (b - 1.0) * std::log1p(-v)
-                                         : neg_inf;
-                            });
+  return sampled_continuous(
+      beta_dist{std::gamma_distribution<double>(a, 1.0), std::gamma_distribution<double>(b, 1.0)},
+      [a, b, log_norm](double v) {
+        return v > 0.0 && v < 1.0 ? log_norm + (a - 1.0) * std::log(v) + (b - 1.0) * std::log1p(-v)
+                                  : neg_inf;
+      });
 }
 
 prob<int> POISSON(double mean) {
@@ -218,7 +218,7 @@ prob<int> CATEGORICAL(const std::vector<double>& weights) {
 namespace {
 struct normal_nd_density final : detail::log_density<std::vector<double>> {
   Eigen::VectorXd mean;
-  Eigen::MatrixXd lower;  // Cholesky factor L of the covariance
+  Eigen::MatrixXd lower; // Cholesky factor L of the covariance
   double log_norm = 0.0;
   double operator()(const std::vector<double>& v) const override {
     if (static_cast<Eigen::Index>(v.size()) != mean.size()) return neg_inf;
@@ -234,12 +234,14 @@ prob<std::vector<double>> NORMALND(const std::vector<double>& mean,
   const std::size_t d = mean.size();
   require(d > 0, "NORMALND: the mean is empty");
   require(covariance.size() == d,
-          fmt::format("NORMALND: the covariance has {} rows for a mean of size {}", covariance.size(), d));
+          fmt::format("NORMALND: the covariance has {} rows for a mean of size {}",
+                      covariance.size(), d));
   Eigen::MatrixXd cov(d, d);
   for (std::size_t i = 0; i < d; ++i) {
     require_finite("NORMALND", "mean element", mean[i]);
     require(covariance[i].size() == d,
-            fmt::format("NORMALND: covariance row {} has {} entries, not {}", i, covariance[i].size(), d));
+            fmt::format("NORMALND: covariance row {} has {} entries, not {}", i,
+                        covariance[i].size(), d));
     for (std::size_t j = 0; j < d; ++j) {
       require_finite("NORMALND", "covariance entry", covariance[i][j]);
       cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = covariance[i][j];

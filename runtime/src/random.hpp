@@ -83,7 +83,9 @@ struct bulk_stream {
 bulk_stream reserve_blocks(std::uint64_t blocks);
 
 // A uniform double in [0, 1) from a word: its top 53 bits.
-inline double to_unit_interval(std::uint64_t w) { return static_cast<double>(w >> 11) * 0x1.0p-53; }
+inline double to_unit_interval(std::uint64_t w) {
+  return static_cast<double>(w >> 11) * 0x1.0p-53;
+}
 // A uniform double in (0, 1] from a word (a logarithm's argument).
 inline double to_open_unit_interval(std::uint64_t w) {
   return static_cast<double>((w >> 11) + 1) * 0x1.0p-53;

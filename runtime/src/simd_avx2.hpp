@@ -14,16 +14,20 @@ void box_muller(const double* u1, const double* u2, double* out, std::size_t n, 
                 double sd);
 // out[i] = -log(u[i]) / rate.
 void exponential(const double* u, double* out, std::size_t n, double rate);
-// out[i] = f(in[i]), f an ces::detail::elementwise value.
-void unary(int f, const double* in, double* out, std::size_t n);
-// out[i] = atan2(y[i], x[i]).
-void atan2(const double* y, const double* x, double* out, std::size_t n);
+// out[i] = f(in[i]), f an ces::detail::elementwise value; returns whether a result is NaN.
+bool unary(int f, const double* in, double* out, std::size_t n);
+// out[i] = atan2(y[i], x[i]); returns whether a result is NaN.
+bool atan2(const double* y, const double* x, double* out, std::size_t n);
 #else
 // Other CPUs take the scalar path (vector_math_available() is false): these are never called.
 inline void box_muller(const double*, const double*, double*, std::size_t, double, double) {}
 inline void exponential(const double*, double*, std::size_t, double) {}
-inline void unary(int, const double*, double*, std::size_t) {}
-inline void atan2(const double*, const double*, double*, std::size_t) {}
+inline bool unary(int, const double*, double*, std::size_t) {
+  return false;
+}
+inline bool atan2(const double*, const double*, double*, std::size_t) {
+  return false;
+}
 #endif
 
 } // namespace ces::detail::avx2

@@ -15,23 +15,34 @@ namespace {
 
 double scalar(elementwise f, double v) {
   switch (f) {
-  case elementwise::sin: return std::sin(v);
-  case elementwise::cos: return std::cos(v);
-  case elementwise::tan: return std::tan(v);
-  case elementwise::asin: return std::asin(v);
-  case elementwise::acos: return std::acos(v);
-  case elementwise::atan: return std::atan(v);
-  case elementwise::exp: return std::exp(v);
-  case elementwise::log: return std::log(v);
-  case elementwise::log10: return std::log10(v);
-  case elementwise::sqrt: return std::sqrt(v);
+  case elementwise::sin:
+    return std::sin(v);
+  case elementwise::cos:
+    return std::cos(v);
+  case elementwise::tan:
+    return std::tan(v);
+  case elementwise::asin:
+    return std::asin(v);
+  case elementwise::acos:
+    return std::acos(v);
+  case elementwise::atan:
+    return std::atan(v);
+  case elementwise::exp:
+    return std::exp(v);
+  case elementwise::log:
+    return std::log(v);
+  case elementwise::log10:
+    return std::log10(v);
+  case elementwise::sqrt:
+    return std::sqrt(v);
   }
   return v;
 }
 
 void check_sizes(std::size_t in, std::size_t out) {
   if (in != out)
-    throw error(fmt::format("apply_elementwise: an input of {} values for an output of {}", in, out));
+    throw error(
+        fmt::format("apply_elementwise: an input of {} values for an output of {}", in, out));
 }
 
 } // namespace
@@ -45,23 +56,25 @@ bool vector_math_available() {
 #endif
 }
 
-void apply_elementwise(elementwise f, std::span<const double> in, std::span<double> out) {
+bool apply_elementwise(elementwise f, std::span<const double> in, std::span<double> out) {
   check_sizes(in.size(), out.size());
   const std::size_t n = in.size();
   if (!vector_math_available()) {
-    for (std::size_t k = 0; k < n; ++k) out[k] = scalar(f, in[k]);
-    return;
+    bool nan = false;
+    for (std::size_t k = 0; k < n; ++k) nan |= std::isnan(out[k] = scalar(f, in[k]));
+    return nan;
   }
   const std::size_t whole = n / 4 * 4;
-  avx2::unary(static_cast<int>(f), in.data(), out.data(), whole);
-  if (whole == n) return;
+  bool nan = avx2::unary(static_cast<int>(f), in.data(), out.data(), whole);
+  if (whole == n) return nan;
   double tail_in[4] = {1.0, 1.0, 1.0, 1.0}, tail_out[4];
   std::copy(in.begin() + static_cast<std::ptrdiff_t>(whole), in.end(), tail_in);
   avx2::unary(static_cast<int>(f), tail_in, tail_out, 4);
-  std::copy(tail_out, tail_out + (n - whole), out.begin() + static_cast<std::ptrdiff_t>(whole));
+  for (std::size_t i = 0; whole + i < n; ++i) nan |= std::isnan(out[whole + i] = tail_out[i]);
+  return nan;
 }
 
-void apply_elementwise(elementwise2 f, std::span<const double> a, std::span<const double> b,
+bool apply_elementwise(elementwise2 f, std::span<const double> a, std::span<const double> b,
                        std::span<double> out) {
   const std::size_t n = out.size();
   if ((a.size() != n && a.size() != 1) || (b.size() != n && b.size() != 1))
@@ -69,9 +82,11 @@ void apply_elementwise(elementwise2 f, std::span<const double> a, std::span<cons
                             a.size(), b.size(), n));
   (void)f; // atan2 is the only binary function so far
   const bool a_one = a.size() == 1 && n != 1, b_one = b.size() == 1 && n != 1;
+  bool nan = false;
   if (!vector_math_available()) {
-    for (std::size_t k = 0; k < n; ++k) out[k] = std::atan2(a[a_one ? 0 : k], b[b_one ? 0 : k]);
-    return;
+    for (std::size_t k = 0; k < n; ++k)
+      nan |= std::isnan(out[k] = std::atan2(a[a_one ? 0 : k], b[b_one ? 0 : k]));
+    return nan;
   }
   // Groups of up to `tile` values; a broadcast operand is copied into a tile, and a partial group
   // of four is padded.
@@ -90,12 +105,13 @@ void apply_elementwise(elementwise2 f, std::span<const double> a, std::span<cons
       pb = tb;
     }
     if (padded == m) {
-      avx2::atan2(pa, pb, out.data() + k, m);
+      nan |= avx2::atan2(pa, pb, out.data() + k, m);
     } else {
-      avx2::atan2(pa, pb, to, padded);
+      nan |= avx2::atan2(pa, pb, to, padded);
       std::copy(to, to + m, out.begin() + static_cast<std::ptrdiff_t>(k));
     }
   }
+  return nan;
 }
 
 } // namespace ces::detail

@@ -100,16 +100,15 @@ auto map(const prob<T>& x, F f) -> prob<map_result_t<F, T>> {
   return mapped(x, std::move(out));
 }
 
-// f over a prob<double>'s values through the vectorised apply_elementwise.
+// A vectorised function over a prob<double>'s values: apply(in, out) is apply_elementwise (it
+// returns whether a result is NaN).
 template <class Apply>
 prob<double> map_elementwise(const prob<double>& x, Apply apply) {
   const auto& xv = x.values();
   std::vector<double> out(xv.size());
   const bool nan_seen = sample_loop<true>(xv.size(), [&](std::size_t b, std::size_t e) {
-    apply(std::span<const double>(xv.data() + b, e - b), std::span<double>(out.data() + b, e - b));
-    bool nan = false;
-    for (std::size_t k = b; k < e; ++k) nan |= std::isnan(out[k]);
-    return nan;
+    return apply(std::span<const double>(xv.data() + b, e - b),
+                 std::span<double>(out.data() + b, e - b));
   });
   if (nan_seen) throw_nan_result();
   return mapped(x, std::move(out));
@@ -133,7 +132,8 @@ struct no_bulk {};
 
 // combine: f on independent draws of x and y. Pure: f is plain arithmetic (pure_operands_v).
 // bulk, when given, computes f over contiguous runs: bulk(a, b, out, count) sets out[i] =
-// f(a[i], b[i]) for i < count, as f itself would up to the vectorised function's accuracy.
+// f(a[i], b[i]) for i < count, as f itself would up to the vectorised function's accuracy, and
+// returns whether one of them is NaN.
 template <bool Pure = false, class T, class U, class F, class Bulk = no_bulk>
 auto combine(const prob<T>& x, const prob<U>& y, F f, Bulk bulk = {})
     -> prob<combine_result_t<F, T, U>> {
@@ -175,9 +175,8 @@ auto combine(const prob<T>& x, const prob<U>& y, F f, Bulk bulk = {})
       bool nan = false;
       const std::size_t mid = std::min(std::max(lo, first), hi);
       if constexpr (!std::is_same_v<Bulk, no_bulk>) {
-        bulk(xv.data() + lo, yv.data() + lo + off, out.data() + lo, mid - lo);
-        bulk(xv.data() + mid, yv.data() + mid - first, out.data() + mid, hi - mid);
-        for (std::size_t k = lo; k < hi; ++k) nan |= is_nan_value(out[k]);
+        nan |= bulk(xv.data() + lo, yv.data() + lo + off, out.data() + lo, mid - lo);
+        nan |= bulk(xv.data() + mid, yv.data() + mid - first, out.data() + mid, hi - mid);
       } else {
         for (std::size_t k = lo; k < mid; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
         for (std::size_t k = mid; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
@@ -332,7 +331,7 @@ prob<T> operator--(prob<T>& x, int) {
   auto NAME(const prob<T>& x) {                                                                  \
     if constexpr (std::is_same_v<T, double>)                                                     \
       return detail::map_elementwise(x, [](std::span<const double> in, std::span<double> out) {  \
-        detail::apply_elementwise(detail::elementwise::NAME, in, out);                           \
+        return detail::apply_elementwise(detail::elementwise::NAME, in, out);                    \
       });                                                                                        \
     else                                                                                         \
       return detail::map<detail::pure_operands_v<T, T>>(x,                                       \
@@ -390,17 +389,17 @@ inline prob<double> atan2(const prob<double>& y, const prob<double>& x) {
   return detail::combine<true>(
       y, x, [](double a, double b) { return std::atan2(a, b); },
       [](const double* a, const double* b, double* out, std::size_t n) {
-        detail::apply_elementwise(detail::elementwise2::atan2, {a, n}, {b, n}, {out, n});
+        return detail::apply_elementwise(detail::elementwise2::atan2, {a, n}, {b, n}, {out, n});
       });
 }
 inline prob<double> atan2(const prob<double>& y, double x) {
   return detail::map_elementwise(y, [x](std::span<const double> in, std::span<double> out) {
-    detail::apply_elementwise(detail::elementwise2::atan2, in, {&x, 1}, out);
+    return detail::apply_elementwise(detail::elementwise2::atan2, in, {&x, 1}, out);
   });
 }
 inline prob<double> atan2(double y, const prob<double>& x) {
   return detail::map_elementwise(x, [y](std::span<const double> in, std::span<double> out) {
-    detail::apply_elementwise(detail::elementwise2::atan2, {&y, 1}, in, out);
+    return detail::apply_elementwise(detail::elementwise2::atan2, {&y, 1}, in, out);
   });
 }
 CES_DETAIL_LIFT_BINARY(atan2, std::atan2)

@@ -18,10 +18,12 @@ namespace ces::detail {
 enum class elementwise { sin, cos, tan, asin, acos, atan, exp, log, log10, sqrt };
 enum class elementwise2 { atan2 };
 
-// out[k] = f(in[k]). in and out have the same size (else ces::error); they may be the same array.
-void apply_elementwise(elementwise f, std::span<const double> in, std::span<double> out);
-// out[k] = f(a[k], b[k]); an operand of size 1 stands for its value at every k.
-void apply_elementwise(elementwise2 f, std::span<const double> a, std::span<const double> b,
+// out[k] = f(in[k]); returns whether some out[k] is NaN. in and out have the same size (else
+// ces::error); they may be the same array.
+bool apply_elementwise(elementwise f, std::span<const double> in, std::span<double> out);
+// out[k] = f(a[k], b[k]), an operand of size 1 standing for its value at every k; returns whether
+// some out[k] is NaN.
+bool apply_elementwise(elementwise2 f, std::span<const double> a, std::span<const double> b,
                        std::span<double> out);
 // Whether the vector code runs on this CPU (AVX2 and FMA); false means the scalar <cmath> path.
 bool vector_math_available();
