@@ -49,6 +49,8 @@ void sum_baseline(benchmark::State& state) {
 }
 
 // ---- the same with the draws: x = UNIFORM1D, y = NORMAL1D, z = x + y ----
+// CES draws in bulk from its counter-based engine (Box-Muller on SLEEF's vector log and sincospi,
+// chunked over threads: docs/runtime.md, "Random draws"); the baseline is plain <random>.
 void draw_and_sum_ces(benchmark::State& state) {
   sample_count n(million);
   ces::seed(1);
@@ -111,6 +113,8 @@ void problock_branch_baseline(benchmark::State& state) {
 }
 
 // ---- x * cos(theta) on N = 10^6 ----
+// CES's cos of a prob<double> is SLEEF's vector cos over the samples (vector_math.hpp); the
+// baseline is the scalar libm loop.
 void cos_product_ces(benchmark::State& state) {
   sample_count n(million);
   ces::seed(1);

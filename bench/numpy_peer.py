@@ -80,6 +80,10 @@ def main():
     x = rng.uniform(0.0, 1.0, MILLION)
     y = rng.normal(0.0, 1.0, MILLION)
     record("sum_numpy", timed(lambda: x + y, args.repeats, args.min_time), "ms", MILLION)
+    # the same with the draws: default_rng's uniform and normal (ziggurat), then the sum
+    record("draw_and_sum_numpy",
+           timed(lambda: rng.uniform(0.0, 1.0, MILLION) + rng.normal(0.0, 1.0, MILLION),
+                 args.repeats, args.min_time), "ms", MILLION)
     # type I: x * cos(theta)
     xs = rng.normal(1.0, math.sqrt(0.1), MILLION)
     th = rng.uniform(0.0, math.pi, MILLION)

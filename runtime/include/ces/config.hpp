@@ -4,7 +4,9 @@
 // the CES_SEED environment variable, or (in compiled CES programs) --seed. Every operation draws
 // from it in program order, so the same seed and the same program give bit-identical results.
 // Without a seed the engine starts from a fixed default (1): runs are reproducible by default,
-// which is what debugging a probabilistic robot program needs.
+// which is what debugging a probabilistic robot program needs. The engine is counter-based
+// (runtime/src/random.hpp): the bulk draws of a distribution's N samples are computed on several
+// threads with the same bits as on one.
 #pragma once
 
 #include <cstddef>
@@ -41,7 +43,7 @@ struct runtime_config {
 // value throws ces::error naming the variable and its value.
 runtime_config& config();
 
-// Restart the random engine from seed s.
+// Restart the random engine from seed s (at the start of its stream).
 void seed(std::uint64_t s);
 // The seed the engine was last started from.
 std::uint64_t current_seed();

@@ -178,8 +178,10 @@ auto combine(const prob<T>& x, const prob<U>& y, F f, Bulk bulk = {})
         nan |= bulk(xv.data() + lo, yv.data() + lo + off, out.data() + lo, mid - lo);
         nan |= bulk(xv.data() + mid, yv.data() + mid - first, out.data() + mid, hi - mid);
       } else {
-        for (std::size_t k = lo; k < mid; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
-        for (std::size_t k = mid; k < hi; ++k) nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
+        for (std::size_t k = lo; k < mid; ++k)
+          nan |= is_nan_value(out[k] = f(xv[k], yv[k + off]));
+        for (std::size_t k = mid; k < hi; ++k)
+          nan |= is_nan_value(out[k] = f(xv[k], yv[k - first]));
       }
       return nan;
     });
