@@ -5,12 +5,12 @@
 // words computed from (key = seed, c) alone, by ARS-7 (AES rounds, one AES-NI instruction each) on
 // x86-64 CPUs with AES-NI and by Philox4x64-10 elsewhere. The two give different streams: the same
 // seed gives the same results on every machine of one kind, not across the kinds
-// (docs/runtime.md, "Random draws"). The runtime
-// keeps one position in that stream. Scalar draws (uniform01, uniform_index, standard_normal and
-// the std:: distributions run on scalar_engine) read words one by one; a bulk draw of n values
-// reserves the next blocks as a whole, and value k of it is a function of (seed, first block, k)
-// only. So a bulk draw may be computed in chunks on any number of threads with bit-identical
-// results, and everything stays deterministic in program order.
+// (docs/runtime.md, "Random draws"). The runtime keeps one position in that stream. Scalar draws
+// (uniform01, uniform_index, standard_normal and the std:: distributions run on scalar_engine) read
+// words one by one; a bulk draw of n values reserves the next blocks as a whole, and value k of it
+// is a function of (seed, first block, k) only. So a bulk draw may be computed in chunks on any
+// number of threads with bit-identical results, and everything stays deterministic in program
+// order.
 #pragma once
 
 #include <cstddef>
