@@ -8,6 +8,7 @@ packages=(
   clang-14 libclang-14-dev llvm-14-dev      # cesc: Clang 14 libtooling
   libclang-rt-14-dev                        # libFuzzer and sanitizer runtimes (fuzz, asan presets)
   libeigen3-dev libfmt-dev                  # runtime
+  librandom123-dev libsleef-dev             # the random engine (Philox) and the vector math
   catch2 libbenchmark-dev                   # tests and benchmarks
   liborocos-bfl-dev                         # the particle-filter peer (bench/pf_peer.cpp, tests/peer)
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
