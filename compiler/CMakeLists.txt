@@ -30,11 +30,6 @@ add_library(cesc_lib STATIC
   src/translate.cpp
 )
 target_include_directories(cesc_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Every semantic-pass file starts with the same Clang headers: parsed once, not once per file.
-# GCC does not carry clang_ast.hpp's `#pragma GCC diagnostic` into a precompiled header, so the
-# -Wnonnull it issues inside Clang's headers after inlining (see there) is off for cesc_lib.
-target_precompile_headers(cesc_lib PRIVATE src/sema/clang_ast.hpp)
-target_compile_options(cesc_lib PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-nonnull>)
 # LLVM and Clang are system headers: their warnings are not ours (src/sema/clang_ast.hpp keeps
 # out GCC's middle-end warnings, which -isystem does not).
 target_include_directories(cesc_lib SYSTEM PUBLIC ${LLVM_INCLUDE_DIRS} ${CLANG_INCLUDE_DIRS})

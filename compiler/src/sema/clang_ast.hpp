@@ -2,9 +2,9 @@
 //
 // They are system headers (-isystem), but GCC's middle-end warnings (-Wnonnull on
 // LazyOffsetPtr::get, inlined from CXXRecordDecl::bases()) are issued at the header's lines
-// after inlining regardless; the pragma keeps them out of a build without the precompiled header,
-// and compiler/CMakeLists.txt turns -Wnonnull off for cesc_lib, whose precompiled header
-// (this file) GCC builds without the pragma's effect.
+// after inlining regardless; the pragma keeps them out of the build so that only our own
+// warnings show. (A precompiled header of this file would lose both the pragma and the headers'
+// system-header status under GCC 12: their warnings would show again.)
 #pragma once
 
 #if defined(__GNUC__) && !defined(__clang__)
