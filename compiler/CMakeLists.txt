@@ -1,8 +1,9 @@
 # cesc — the CES -> C++20 compiler (a Clang 14 libtooling front end).
-#   cesc_lib : the pipeline, one stage per file (docs/compiler.md has the map): lexer pass (raw
-#              clang::Lexer), problock-call code generation, emitter (text + source map), the
-#              semantic pass (Clang AST, src/sema/: one check or rewrite per file), translate();
-#              no global state.
+#   cesc_lex : the stages without Clang's AST, one per file (docs/compiler.md has the map): source
+#              text, lexer pass (raw clang::Lexer), problock-call code generation, emitter (text +
+#              source map); testable and fuzzable without a CompilerInstance, and quick to build.
+#   cesc_lib : cesc_lex and the semantic pass (Clang AST, src/sema/: one check or rewrite per
+#              file), translate(); no global state.
 #   cesc     : the thin command-line driver (CLI11).
 # LLVMConfig.cmake runs C compile checks (FFI, terminfo).
 enable_language(C)
@@ -14,11 +15,20 @@ find_package(CLI11 CONFIG REQUIRED)
 set(CESC_CLANG_RESOURCE_DIR "${LLVM_LIBRARY_DIR}/clang/${LLVM_PACKAGE_VERSION}" CACHE PATH
     "Clang resource directory cesc uses when none is found next to the executable")
 
-add_library(cesc_lib STATIC
+add_library(cesc_lex STATIC
   src/source.cpp
   src/lexpass.cpp
   src/problock_call.cpp
   src/emitter.cpp
+)
+target_include_directories(cesc_lex PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# LLVM and Clang are system headers: their warnings are not ours.
+target_include_directories(cesc_lex SYSTEM PUBLIC ${LLVM_INCLUDE_DIRS} ${CLANG_INCLUDE_DIRS})
+target_compile_definitions(cesc_lex PUBLIC ${LLVM_DEFINITIONS})
+target_compile_options(cesc_lex PRIVATE -fno-rtti -Wall -Wextra)
+target_link_libraries(cesc_lex PUBLIC clang-cpp LLVM)
+
+add_library(cesc_lib STATIC
   src/sema/analyze.cpp
   src/sema/ces_types.cpp
   src/sema/problock_checks.cpp
@@ -29,11 +39,9 @@ add_library(cesc_lib STATIC
   src/sema/diagnostics.cpp
   src/translate.cpp
 )
-target_include_directories(cesc_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# LLVM and Clang are system headers: their warnings are not ours (src/sema/clang_ast.hpp keeps
-# out GCC's middle-end warnings, which -isystem does not).
-target_include_directories(cesc_lib SYSTEM PUBLIC ${LLVM_INCLUDE_DIRS} ${CLANG_INCLUDE_DIRS})
-target_compile_definitions(cesc_lib PUBLIC ${LLVM_DEFINITIONS})
+# src/sema/clang_ast.hpp keeps out GCC's middle-end warnings in Clang's headers, which -isystem
+# does not.
+target_link_libraries(cesc_lib PUBLIC cesc_lex)
 # LLVM is built without RTTI; classes derived from Clang's need the same.
 target_compile_options(cesc_lib PRIVATE -fno-rtti -Wall -Wextra)
 target_compile_definitions(cesc_lib PRIVATE
@@ -41,8 +49,8 @@ target_compile_definitions(cesc_lib PRIVATE
   CESC_SOURCE_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include"
   CESC_INSTALL_INCLUDE_REL="${CMAKE_INSTALL_INCLUDEDIR}"
   CESC_INSTALL_BIN_REL="${CMAKE_INSTALL_BINDIR}")
-# The shared libclang-cpp and libLLVM link in seconds; the static component libraries do not.
-target_link_libraries(cesc_lib PUBLIC clang-cpp LLVM)
+# (cesc_lex links the shared libclang-cpp and libLLVM: seconds, where the static component
+# libraries take minutes.)
 
 add_executable(cesc tools/cesc.cpp $<TARGET_OBJECTS:ces_atomic_file>)
 add_executable(ces::cesc ALIAS cesc)

@@ -1,5 +1,6 @@
 # libFuzzer targets for cesc (CES_BUILD_FUZZERS, off by default; Clang only). docs/reliability.md
-#   cmake --preset fuzz && cmake --build --preset fuzz
+#   cmake --preset fuzz && cmake --build --preset fuzz        (the lexer pass's: what CI runs)
+#   cmake --build --preset fuzz-full                          (both)
 #   build-fuzz/compiler/fuzz/cesc_fuzz_lexpass    -max_total_time=60 CORPUS build-fuzz/compiler/fuzz/seeds
 #   CESC_FUZZ_PCH=build-fuzz/compiler/fuzz/ces.hpp.pch CESC_FUZZ_RUNTIME_INCLUDE=build-fuzz/compiler/fuzz/runtime-include \
 #     build-fuzz/compiler/fuzz/cesc_fuzz_translate ...
@@ -8,11 +9,17 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 set(_san address,undefined)
 # The library under test is instrumented for coverage and the sanitizers; the fuzzers link libFuzzer.
-target_compile_options(cesc_lib PRIVATE -fsanitize=fuzzer-no-link,${_san} -fno-omit-frame-pointer
-                                        -fno-sanitize-recover=undefined)
+foreach(_lib cesc_lex cesc_lib)
+  target_compile_options(${_lib} PRIVATE -fsanitize=fuzzer-no-link,${_san} -fno-omit-frame-pointer
+                                         -fno-sanitize-recover=undefined)
+endforeach()
+# The lexer pass's fuzzer needs only cesc_lex (quick to build: CI's fuzz stage); the whole
+# pipeline's needs all of cesc_lib (preset fuzz-full).
+add_executable(cesc_fuzz_lexpass fuzz_lexpass.cpp)
+target_link_libraries(cesc_fuzz_lexpass PRIVATE cesc_lex)
+add_executable(cesc_fuzz_translate fuzz_translate.cpp)
+target_link_libraries(cesc_fuzz_translate PRIVATE cesc_lib)
 foreach(_f lexpass translate)
-  add_executable(cesc_fuzz_${_f} fuzz_${_f}.cpp)
-  target_link_libraries(cesc_fuzz_${_f} PRIVATE cesc_lib)
   target_compile_options(cesc_fuzz_${_f} PRIVATE -fsanitize=fuzzer,${_san} -fno-omit-frame-pointer
                                                  -fno-sanitize-recover=undefined)
   target_link_options(cesc_fuzz_${_f} PRIVATE -fsanitize=fuzzer,${_san})
@@ -45,7 +52,8 @@ add_custom_command(OUTPUT "${_pch}"
 add_custom_target(cesc_fuzz_pch ALL DEPENDS "${_pch}")
 add_dependencies(cesc_fuzz_translate cesc_fuzz_pch)
 
-# The bounded runs CI does (scripts/test.sh): ctest --preset fuzz. A finding fails the test and
+# The bounded runs: ctest --preset fuzz (the lexer pass's, what CI does: scripts/test.sh) or
+# ctest --preset fuzz-full (both). A finding fails the test and
 # leaves crash-*/timeout-* files in the build directory.
 set(CESC_FUZZ_SECONDS 30 CACHE STRING "seconds per bounded fuzz run (ctest --preset fuzz)")
 set(CESC_FUZZ_TRANSLATE_SECONDS 30 CACHE STRING "seconds of the bounded whole-pipeline fuzz run")

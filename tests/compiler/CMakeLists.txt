@@ -3,7 +3,7 @@ if(NOT TARGET cesc_lib)
   return()
 endif()
 add_executable(cesc_lexer_tests test_lexpass.cpp)
-target_link_libraries(cesc_lexer_tests PRIVATE cesc_lib Catch2::Catch2)
+target_link_libraries(cesc_lexer_tests PRIVATE cesc_lex Catch2::Catch2)
 catch_discover_tests(cesc_lexer_tests TEST_PREFIX "cesc lexer: ")
 
 # cesc on mutated and truncated .ces files: exit 0 or 1 with a located error, never a signal, a
