@@ -1,9 +1,22 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
+# The test code itself (not the runtime it tests, which keeps the build type's flags) is built
+# with less optimisation and line tables only: a quarter of the suite's compile time less, and
+# the tests' own loops are not what they measure.
+if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
+  add_compile_options(-O1 -g1)
+endif()
+
+# Catch2's main(), once for all test executables (they link ces_catch_main): the single header's
+# runner is the slowest file of the suite to compile; it needs neither optimisation nor debug
+# information.
+add_library(ces_catch_main OBJECT catch_main.cpp)
+target_link_libraries(ces_catch_main PUBLIC Catch2::Catch2)
+target_compile_options(ces_catch_main PRIVATE -O1 -g0)
+
 # Runtime unit and statistical tests (Catch2, one CTest test per test case).
 add_executable(ces_runtime_tests
-  runtime/main.cpp
   runtime/test_determinism.cpp
   runtime/test_errors.cpp
   runtime/test_exact.cpp
@@ -13,7 +26,7 @@ add_executable(ces_runtime_tests
   runtime/test_statistics.cpp
   runtime/test_threads.cpp
 )
-target_link_libraries(ces_runtime_tests PRIVATE ces::runtime Catch2::Catch2)
+target_link_libraries(ces_runtime_tests PRIVATE ces::runtime ces_catch_main)
 target_compile_options(ces_runtime_tests PRIVATE -Wall -Wextra)
 # -w NoTests: a test name that matches nothing is a failure, not a silent pass.
 catch_discover_tests(ces_runtime_tests TEST_PREFIX "runtime: " EXTRA_ARGS -w NoTests)

@@ -1,5 +1,4 @@
 // The lexer pass and the emitter on their own: no CompilerInstance is created here.
-#define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>
 
 #include <cesc/cesc.hpp>

@@ -6,7 +6,6 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(ces_learn_tests
   # --- ces_learn_tests sources (add further test_*.cpp files here) ---
-  main.cpp
   test_approximators.cpp
   test_optimizer.cpp
   test_weights.cpp
@@ -14,7 +13,7 @@ add_executable(ces_learn_tests
   test_user_kind.cpp
   # --- end of ces_learn_tests sources ---
 )
-target_link_libraries(ces_learn_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(ces_learn_tests PRIVATE ces::runtime ces_catch_main nlohmann_json::nlohmann_json)
 target_compile_options(ces_learn_tests PRIVATE -Wall -Wextra)
 catch_discover_tests(ces_learn_tests TEST_PREFIX "learn: ")
 
@@ -35,8 +34,8 @@ add_dependencies(ces_learn_tests ces_learn_kill_save)
 # classes tests/runtime/test_learning.cpp does not cover (lifted functions, truncation,
 # resampling, loop iterations, assignment). The source lives beside the runtime tests; it is
 # built here, as its own executable, so the runtime test list stays as it is.
-add_executable(ces_gradient_tests ../runtime/main.cpp ../runtime/test_gradients_more.cpp)
+add_executable(ces_gradient_tests ../runtime/test_gradients_more.cpp)
 target_include_directories(ces_gradient_tests PRIVATE ../runtime)
-target_link_libraries(ces_gradient_tests PRIVATE ces::runtime Catch2::Catch2)
+target_link_libraries(ces_gradient_tests PRIVATE ces::runtime ces_catch_main)
 target_compile_options(ces_gradient_tests PRIVATE -Wall -Wextra)
 catch_discover_tests(ces_gradient_tests TEST_PREFIX "gradient: " EXTRA_ARGS -w NoTests)

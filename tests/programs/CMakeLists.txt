@@ -45,4 +45,8 @@ if(TARGET mail)
   add_test(NAME "robot program: 8 simulated hours, no memory growth, every figure finite"
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${PROJECT_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/soak 8)
+  # COST (seconds, roughly): ctest starts the longest tests first, so that without the timings
+  # of an earlier run (a clean checkout) the short ones fill the other core around them.
+  set_tests_properties("robot program: 8 simulated hours, no memory growth, every figure finite"
+                       PROPERTIES COST 80)
 endif()

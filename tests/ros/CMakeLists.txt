@@ -3,7 +3,7 @@
 # Each starts its own rosmaster on a free port of 127.0.0.1 and ends every process it started.
 add_executable(ces_ros_convert_tests test_convert.cpp)
 target_include_directories(ces_ros_convert_tests PRIVATE ${PROJECT_SOURCE_DIR}/ros/src)
-target_link_libraries(ces_ros_convert_tests PRIVATE ces::runtime Catch2::Catch2)
+target_link_libraries(ces_ros_convert_tests PRIVATE ces::runtime ces_catch_main)
 catch_discover_tests(ces_ros_convert_tests TEST_PREFIX "ros: " EXTRA_ARGS -w NoTests)
 
 # Without the ROS backend (or with CES_ROS_PLUGIN pointing elsewhere) --robot ros is a clear error.
@@ -57,12 +57,12 @@ if(TARGET mail AND TARGET mail_sensors)
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors>
                    ${PROJECT_SOURCE_DIR}/ros/ces-bag-train ${CMAKE_CURRENT_BINARY_DIR}/bag 120)
   set_tests_properties("ros: a guided run recorded with rosbag trains the mail robot from the bag alone"
-                       PROPERTIES TIMEOUT 400)
+                       PROPERTIES TIMEOUT 400 COST 40) # COST: tests/programs/CMakeLists.txt
   add_test(NAME "ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mail.sh $<TARGET_FILE:ces_sim_node>
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors> ${CMAKE_CURRENT_BINARY_DIR}/mail)
   set_tests_properties("ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
-                       PROPERTIES TIMEOUT 600)
+                       PROPERTIES TIMEOUT 600 COST 120)
 endif()
 
 # A program that does not use ROS links nothing of it: no ROS or Boost library among its needs.

@@ -1,6 +1,5 @@
 // The ROS conversions (ros/src/convert.hpp): units, the sonar ring's order, odometry through an
 // integrated pose, images to 20 x 15 grey, and the errors for messages that cannot be read.
-#define CATCH_CONFIG_MAIN
 #include "convert.hpp"
 
 #include <catch2/catch.hpp>

@@ -4,7 +4,6 @@ include(Catch)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_executable(ces_sim_tests
-  main.cpp
   programs.cpp
   test_camera.cpp
   test_collisions.cpp
@@ -16,7 +15,7 @@ add_executable(ces_sim_tests
   test_with_prob.cpp
   test_world.cpp
 )
-target_link_libraries(ces_sim_tests PRIVATE ces::runtime Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(ces_sim_tests PRIVATE ces::runtime ces_catch_main nlohmann_json::nlohmann_json)
 target_compile_options(ces_sim_tests PRIVATE -Wall -Wextra)
 # The programs under test bind Table 1's names with the examples' teacher (table1_teacher.hpp).
 target_include_directories(ces_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
