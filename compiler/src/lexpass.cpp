@@ -58,8 +58,24 @@ std::vector<Tok> tokenize(std::string_view text, const clang::LangOptions& lo) {
     if (t.is(clang::tok::hash) && t.isAtStartOfLine()) inDirective = true;
     if (t.is(clang::tok::hashhash) && t.isAtStartOfLine()) inDirective = true;
     if (inDirective) continue;
-    const std::size_t off = t.getLocation().getRawEncoding() - base.getRawEncoding();
-    toks.push_back(Tok{t.getKind(), off, t.getLength(), text.substr(off, t.getLength())});
+    std::size_t off = t.getLocation().getRawEncoding() - base.getRawEncoding();
+    std::size_t len = t.getLength();
+    // A token may start with line splices (a backslash at the end of a line, removed before
+    // C++ is tokenized): its offset is its first character's after them, so that an edit of
+    // the token (a brace, main's name) replaces the token's own text.
+    while (len >= 2 && text[off] == '\\') {
+      std::size_t k = off + 1;
+      while (k < off + len && (text[k] == ' ' || text[k] == '\t')) ++k;
+      if (k < off + len && text[k] == '\n')
+        ++k;
+      else if (k + 1 < off + len && text[k] == '\r' && text[k + 1] == '\n')
+        k += 2;
+      else
+        break;
+      len -= k - off;
+      off = k;
+    }
+    toks.push_back(Tok{t.getKind(), off, len, text.substr(off, len)});
   }
   return toks;
 }

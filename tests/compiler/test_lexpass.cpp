@@ -209,3 +209,20 @@ TEST_CASE("a problock where main's body should be is not taken for main's body")
   CHECK(out.find("return 0;") == std::string::npos);
   CHECK(out.rfind("int ces_user_main() ::ces::problock(", 0) == 0);
 }
+
+TEST_CASE("a brace after a line splice is found at the brace itself") {
+  // Found by the lexer pass's fuzzer: the token after `\` at the end of a line starts at the
+  // backslash in the raw lexer; the edits must replace the brace, not the backslash.
+  const std::string t = "int main() {\n  problock (; y) { y = 1; \\\n}\n\\\r\n}\n";
+  cesc::LexResult r = lexPass(t);
+  REQUIRE(r.ok());
+  REQUIRE(r.main.found);
+  REQUIRE(r.problocks.size() == 1);
+  CHECK(t[r.problocks[0].closeBrace] == '}');
+  CHECK(r.problocks[0].closeBrace == t.find("}\n\\\r"));
+  CHECK(t[r.main.closeBrace] == '}');
+  CHECK(r.main.closeBrace == t.rfind('}'));
+  const std::string out = lexOnly(t);
+  CHECK(out.find("}); \\\n") == std::string::npos); // the backslash is kept where it was
+  CHECK(out.find("\\\n});") != std::string::npos);
+}
