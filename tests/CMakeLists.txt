@@ -2,18 +2,20 @@ find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
 # The test code itself (not the runtime it tests, which keeps the build type's flags) is built
-# with less optimisation and line tables only: a quarter of the suite's compile time less, and
-# the tests' own loops are not what they measure.
+# with less optimisation and line tables only: the tests' own loops are not what they measure,
+# and Catch2's assertion macros make each test file costly to optimise. The asan preset builds
+# it unoptimised: the sanitizers then still check the test side, at half the compile time.
+set(CES_TEST_CODE_OPTIONS "-O1;-g1" CACHE STRING
+    "Compile options of the test code in RelWithDebInfo builds (the runtime keeps the build type's)")
 if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
-  add_compile_options(-O1 -g1)
+  add_compile_options(${CES_TEST_CODE_OPTIONS})
 endif()
 
 # Catch2's main(), once for all test executables (they link ces_catch_main): the single header's
-# runner is the slowest file of the suite to compile; it needs neither optimisation nor debug
-# information.
+# runner is the slowest file of the suite to compile; it needs no debug information.
 add_library(ces_catch_main OBJECT catch_main.cpp)
 target_link_libraries(ces_catch_main PUBLIC Catch2::Catch2)
-target_compile_options(ces_catch_main PRIVATE -O1 -g0)
+target_compile_options(ces_catch_main PRIVATE -g0)
 
 # Runtime unit and statistical tests (Catch2, one CTest test per test case).
 add_executable(ces_runtime_tests
