@@ -62,16 +62,17 @@ std::vector<Tok> tokenize(std::string_view text, const clang::LangOptions& lo) {
     std::size_t len = t.getLength();
     // A token may start with line splices (a backslash at the end of a line, removed before
     // C++ is tokenized): its offset is its first character's after them, so that an edit of
-    // the token (a brace, main's name) replaces the token's own text.
+    // the token (a brace, main's name) replaces the token's own text. A splice is what Clang's
+    // lexer takes for one: the backslash, horizontal white space, then one line end ('\n' or
+    // '\r' alone, or the pair "\r\n" or "\n\r").
     while (len >= 2 && text[off] == '\\') {
+      const std::size_t end = off + len;
       std::size_t k = off + 1;
-      while (k < off + len && (text[k] == ' ' || text[k] == '\t')) ++k;
-      if (k < off + len && text[k] == '\n')
+      while (k < end && (text[k] == ' ' || text[k] == '\t' || text[k] == '\f' || text[k] == '\v'))
         ++k;
-      else if (k + 1 < off + len && text[k] == '\r' && text[k + 1] == '\n')
-        k += 2;
-      else
-        break;
+      if (k >= end || (text[k] != '\n' && text[k] != '\r')) break;
+      ++k;
+      if (k < end && (text[k] == '\n' || text[k] == '\r') && text[k] != text[k - 1]) ++k;
       len -= k - off;
       off = k;
     }

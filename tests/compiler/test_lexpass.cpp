@@ -226,3 +226,19 @@ TEST_CASE("a brace after a line splice is found at the brace itself") {
   CHECK(out.find("}); \\\n") == std::string::npos); // the backslash is kept where it was
   CHECK(out.find("\\\n});") != std::string::npos);
 }
+
+TEST_CASE("every line end Clang splices at is a splice: \\r alone, \\n\\r, white space before it") {
+  // Clang's lexer ends a line at '\n' or '\r' and takes "\r\n" or "\n\r" as one end; spaces,
+  // tabs, form feeds and vertical tabs may stand between the backslash and it.
+  for (const std::string splice : {"\\\r", "\\\n\r", "\\\r\n", "\\ \t\f\v\n", "\\\r\\\n"}) {
+    const std::string t =
+        "int main() {\n  problock (; y) { y = 1; " + splice + "}\n" + splice + "}\n";
+    CAPTURE(splice);
+    cesc::LexResult r = lexPass(t);
+    REQUIRE(r.ok());
+    REQUIRE(r.problocks.size() == 1);
+    CHECK(r.problocks[0].closeBrace == t.find("}\n"));
+    REQUIRE(r.main.found);
+    CHECK(r.main.closeBrace == t.rfind('}'));
+  }
+}
