@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 
 using namespace ces;
@@ -482,4 +483,25 @@ TEST_CASE("weight files (--weights): a training run saves, the next run loads by
   CHECK(file_bytes() == saved);
   CHECK_THROWS_WITH(use_weights_file("does_not_exist.json"), Contains("does not exist"));
   std::remove(path.c_str());
+}
+
+TEST_CASE("a NaN target is an unknown truth outside training mode, an error in it", "[learning]") {
+  using Catch::Matchers::Contains;
+  const double nan = std::nan("");
+  fa<std::vector<double>, prob<double>> net(fa_name{"unknown"}, linear, 1, 1);
+  ces::set_training(false);
+  ces::clear_recorded_errors();
+  const prob<double> y = net.eval(std::vector<double>{1.0});
+  y.train(nan, "x"); // a robot without a teacher: nothing recorded
+  CHECK(ces::recorded_errors().empty());
+  y.train(0.5, "x");
+  REQUIRE(ces::recorded_errors().size() == 1); // a known truth is recorded as before
+  CHECK(ces::recorded_errors()[0].count == 1);
+  CHECK_THROWS_WITH(y.train(std::numeric_limits<double>::infinity(), "x"), Contains("not finite"));
+  {
+    training_mode on;
+    const prob<double> z = net.eval(std::vector<double>{1.0});
+    CHECK_THROWS_WITH(z.train(nan, "x"), Contains("the target nan is not finite"));
+  }
+  ces::clear_recorded_errors();
 }

@@ -27,6 +27,7 @@
 
 #include <ces/approximator.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -114,6 +115,12 @@ void accumulate_gradient(const scores_ptr& s, const std::vector<double>& g);
 void apply_pending_gradients();
 // Outside training mode: record |error| of a value against its target under a label.
 void record_error(const std::string& label, double error);
+// A NaN target outside training mode is a truth the robot does not know (a real robot has no
+// teacher: GETTARGET gives NaN, docs/ros.md): train() then records nothing. In training mode a
+// target that is not finite is an error.
+inline bool unknown_truth(double target) {
+  return std::isnan(target) && !training();
+}
 
 bool want_scores(); // training mode on: operations should carry scores
 

@@ -527,6 +527,7 @@ prob<double> fa_core::eval_histogram(const prob<double>& in) {
 }
 
 void train_continuous(const prob<double>& x, double target, const char* label) {
+  if (unknown_truth(target)) return;
   if (!std::isfinite(target))
     throw error(fmt::format("train(): the target {} is not finite", target));
   report_train(x.values(), x.weights(), target, label);

@@ -303,6 +303,7 @@ gradient_ptr expectation_gradient(const scores_ptr& s, const std::vector<double>
 }
 
 void train_tracked(double value, const gradient_ptr& g, double target, const char* label) {
+  if (unknown_truth(target)) return;
   if (!std::isfinite(target))
     throw error(fmt::format("train(): the target {} is not finite", target));
   report_train({value}, {}, target, label);
