@@ -437,9 +437,12 @@ struct hand_written_mail_loop {
         const double front =
             std::min({pairRange(22) + 10.0, pairRange(23), pairRange(0), pairRange(1) + 10.0});
         t = std::min(t, std::max(0.0, 0.8 * (front - 20.0)));
+        const double diagonal =
+            std::min({pairRange(2), pairRange(3), pairRange(20), pairRange(21)});
+        t = std::min(t, std::max(0.0, 1.1 * (diagonal - 20.0)));
         const double right = std::min({pairRange(1), pairRange(2), pairRange(3)});
         const double left = std::min({pairRange(20), pairRange(21), pairRange(22)});
-        if ((t > 0.0 || front < 40.0) && std::min(left, right) < 35.0)
+        if ((t > 0.0 || front < 40.0 || diagonal < 40.0) && std::min(left, right) < 35.0)
           v = left < right ? -0.3 : 0.3;
         robot.set_velocity(t, v);
       }

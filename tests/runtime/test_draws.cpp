@@ -176,7 +176,7 @@ TEST_CASE("bulk draws at N = 200000 are bit-identical with 1, 2 and 3 threads",
   }
 }
 
-TEST_CASE("the same seed gives the same draws; scalar and bulk draws interleave in program order",
+TEST_CASE("the same seed gives the same draws, scalar and bulk interleaved in program order",
           "[draws]") {
   auto run = [] {
     ces_test::sampling s(50001, 7);

@@ -175,7 +175,7 @@ TEST_CASE("an element's result does not depend on its position (padding of the l
                     Catch::Contains("an input of 1003 values for an output of 3"));
 }
 
-TEST_CASE("lifted functions of prob<double> use the vectorised path; exact stays exact",
+TEST_CASE("lifted functions of prob<double> use the vectorised path, and exact stays exact",
           "[vector_math]") {
   config().samples = 1000;
   seed(3);
