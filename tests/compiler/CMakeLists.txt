@@ -4,7 +4,7 @@ if(NOT TARGET cesc_lib)
 endif()
 add_executable(cesc_lexer_tests test_lexpass.cpp)
 target_link_libraries(cesc_lexer_tests PRIVATE cesc_lex ces_catch_main)
-catch_discover_tests(cesc_lexer_tests TEST_PREFIX "cesc lexer: ")
+catch_discover_tests(cesc_lexer_tests TEST_PREFIX "cesc lexer: " EXTRA_ARGS -w NoTests)
 
 # cesc on mutated and truncated .ces files: exit 0 or 1 with a located error, never a signal, a
 # hang or a partial/stale output file (docs/reliability.md).

@@ -227,7 +227,7 @@ TEST_CASE("a brace after a line splice is found at the brace itself") {
   CHECK(out.find("\\\n});") != std::string::npos);
 }
 
-TEST_CASE("every line end Clang splices at is a splice: \\r alone, \\n\\r, white space before it") {
+TEST_CASE("every line end Clang splices at is a splice: CR alone, LF CR, white space before it") {
   // Clang's lexer ends a line at '\n' or '\r' and takes "\r\n" or "\n\r" as one end; spaces,
   // tabs, form feeds and vertical tabs may stand between the backslash and it.
   for (const std::string splice : {"\\\r", "\\\n\r", "\\\r\n", "\\ \t\f\v\n", "\\\r\\\n"}) {

@@ -15,7 +15,7 @@ add_executable(ces_learn_tests
 )
 target_link_libraries(ces_learn_tests PRIVATE ces::runtime ces_catch_main nlohmann_json::nlohmann_json)
 target_compile_options(ces_learn_tests PRIVATE -Wall -Wextra)
-catch_discover_tests(ces_learn_tests TEST_PREFIX "learn: ")
+catch_discover_tests(ces_learn_tests TEST_PREFIX "learn: " EXTRA_ARGS -w NoTests)
 
 # A real crash during a save: a child process saves a large weight set over and over and is
 # killed with SIGKILL at varying moments; the file must always load as one complete save.

@@ -145,7 +145,7 @@ TEST_CASE("a user kind through a factory: sizes, evaluation, the machinery's gra
   }
 }
 
-TEST_CASE("a user kind, ready made: its sizes are its own; bad user kinds are refused by name",
+TEST_CASE("a user kind, ready made: its sizes are its own, and bad user kinds are refused by name",
           "[user kind][errors]") {
   fa<std::vector<double>, prob<int>> ready(ces::fa_name{"ready"},
                                            std::make_unique<quadratic>(2, 3));
@@ -155,7 +155,8 @@ TEST_CASE("a user kind, ready made: its sizes are its own; bad user kinds are re
                     Contains("ready") && Contains("1") && Contains("2"));
   CHECK_THROWS_WITH((fa<std::vector<double>, prob<double>>(ces::fa_name{"narrow"},
                                                            std::make_unique<quadratic>(2, 3))),
-                    Contains("narrow") && Contains("32 raw outputs"));
+                    Contains("narrow") &&
+                        Contains(std::to_string(ces::fa_histogram_bins) + " raw outputs"));
   CHECK_THROWS_WITH(
       (fa<std::vector<double>, prob<int>>(ces::fa_name{"one"}, std::make_unique<quadratic>(2, 1))),
       Contains("one") && Contains("at least 2 classes"));
