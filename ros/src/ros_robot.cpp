@@ -130,6 +130,7 @@ ros_robot::~ros_robot() {
 
 void ros_robot::get_sonar(std::span<double, sonar_count> ranges_cm) {
   check_time();
+  if (!connections_awaited_) await_publisher_connections();
   queue_.callAvailable(ros::WallDuration(0));
   if (stamp_matched()) {
     auto ready = [&] {
@@ -410,6 +411,28 @@ void ros_robot::wait_for_master(double seconds) {
           ros::master::getURI(), seconds));
     ::usleep(100000);
   }
+}
+
+// Before the first cycle, every subscription whose topic has a publisher on the master is
+// connected to it, up to ~subscriber_wait wall seconds: a message published before its
+// connection is made is lost (test mode does not wait for truths it may never get), so without
+// this a lock-stepped run's first cycle could go without its ground truth one time and with it
+// the next. The simulator's topics are latched, so the first cycle's messages still arrive.
+void ros_robot::await_publisher_connections() {
+  connections_awaited_ = true;
+  ros::master::V_TopicInfo advertised;
+  if (!ros::master::getTopics(advertised)) return;
+  std::vector<const ros::Subscriber*> wanted;
+  for (const ros::Subscriber* s :
+       {&sonar_sub_, &odom_sub_, &image_sub_, &button_sub_, &truth_sub_, &label_sub_, &report_sub_})
+    if (std::any_of(advertised.begin(), advertised.end(),
+                    [&](const ros::master::TopicInfo& t) { return t.name == s->getTopic(); }))
+      wanted.push_back(s);
+  const auto start = steady::now();
+  while (ros::ok() && seconds_since(start) < subscriber_wait_ &&
+         std::any_of(wanted.begin(), wanted.end(),
+                     [](const ros::Subscriber* s) { return s->getNumPublishers() == 0; }))
+    queue_.callAvailable(ros::WallDuration(0.01));
 }
 
 void ros_robot::read_constants() {

@@ -105,6 +105,7 @@ private:
   // ---- ROS set-up ----
   static void init_ros(const ros_robot_options& o);
   static void wait_for_master(double seconds);
+  void await_publisher_connections();
   void read_constants();
   static std::string topic(const ros::Subscriber& s) { return s.getTopic(); }
 
@@ -191,6 +192,7 @@ private:
   double timeout_ = 10, startup_timeout_ = 30, stop_after_ = 1, sync_tolerance_ = 0.25;
   double odom_jump_m_ = 0.5, odom_jump_rad_ = 1.0, button_tick_ = 0.05, subscriber_wait_ = 2.0;
   bool no_cmd_subscriber_ = false;
+  bool connections_awaited_ = false;
   bool end_on_timeout_ = false;
   robot_constants constants_;
   bool constants_ok_ = false, constants_read_ = false;

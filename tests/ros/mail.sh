@@ -49,6 +49,10 @@ keys = ["sim_seconds", "deliveries_requested", "deliveries_completed", "wrong_lo
 for k in keys:
     print(f"  {k:22} in-process {sim[k]!s:>20}   through ROS {ros[k]!s:>20}")
 assert ros["sim_seconds"] == 600 and ros["ros"]["simulator_report"], ros["ros"]
+# Every cycle's estimate is scored against that cycle's truth, the first one's included.
+if ros.get("position_samples") != sim.get("position_samples"):
+    sys.exit(f"estimates scored: {ros.get('position_samples')} through ROS, "
+             f"{sim.get('position_samples')} in-process")
 if ros["collisions"] != 0 or ros["deliveries_completed"] < 1:
     sys.exit(f"through ROS: {ros['collisions']} collisions, {ros['deliveries_completed']} deliveries")
 PY
