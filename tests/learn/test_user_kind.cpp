@@ -254,3 +254,65 @@ TEST_CASE("a user kind learns what a linear model cannot, and round-trips throug
   CHECK(bytes_of(path) == saved);
   std::remove(path.c_str());
 }
+
+TEST_CASE("outside training, input draws with the same bits share one forward pass and get the "
+          "same output draws as when each is evaluated",
+          "[user kind]") {
+  // A kind that counts its forward passes (no input statistics: user kinds have none, so in
+  // training mode nothing but the scores differs).
+  struct counting final : public ces::approximator {
+    quadratic q;
+    std::size_t* calls;
+    counting(std::size_t in, std::size_t out, std::size_t* c) : q(in, out), calls(c) {}
+    std::string kind() const override { return "counting"; }
+    std::size_t input_size() const override { return q.input_size(); }
+    std::size_t output_size() const override { return q.output_size(); }
+    std::vector<std::size_t> shape() const override { return q.shape(); }
+    std::span<double> parameters() override { return q.parameters(); }
+    std::span<const double> parameters() const override { return q.parameters(); }
+    void forward(const double* x, double* y) const override {
+      ++*calls;
+      q.forward(x, y);
+    }
+    void backward(const double* x, const double* v, double* g) const override {
+      q.backward(x, v, g);
+    }
+  };
+  std::size_t calls = 0;
+  auto factory = [&](std::size_t in, std::size_t out) -> std::unique_ptr<ces::approximator> {
+    return std::make_unique<counting>(in, out, &calls);
+  };
+  fa<prob<std::vector<double>>, prob<double>> hist(ces::fa_name{"hist"}, factory, 2, 1);
+  fa<prob<std::vector<double>>, prob<int>> cat(ces::fa_name{"cat"}, factory, 2, 3);
+  fa<prob<std::vector<double>>, prob<std::vector<double>>> hists(ces::fa_name{"hists"}, factory, 2,
+                                                                 2);
+  // 1000 draws of three distinct rows, and -0.0 beside 0.0 (other bits: its own row).
+  const std::vector<std::vector<double>> rows{{0.5, -1.0}, {2.0, 0.25}, {0.0, 1.0}, {-0.0, 1.0}};
+  std::vector<std::vector<double>> draws;
+  for (std::size_t i = 0; i < 1000; ++i) draws.push_back(rows[(i * 7 + i / 3) % rows.size()]);
+  const auto in = prob<std::vector<double>>::from_samples(draws);
+
+  auto run = [&](auto& net, bool train) {
+    ces::set_training(train);
+    ces::seed(42);
+    calls = 0;
+    auto out = net.eval(in);
+    ces::set_training(false);
+    return std::pair{out.values(), calls};
+  };
+  const auto [h_shared, h_calls] = run(hist, false);
+  const auto [h_each, h_calls_each] = run(hist, true);
+  CHECK(h_calls == rows.size());
+  CHECK(h_calls_each == draws.size());
+  CHECK(h_shared == h_each); // bit for bit
+  const auto [c_shared, c_calls] = run(cat, false);
+  const auto [c_each, c_calls_each] = run(cat, true);
+  CHECK(c_calls == rows.size());
+  CHECK(c_calls_each == draws.size());
+  CHECK(c_shared == c_each);
+  const auto [v_shared, v_calls] = run(hists, false);
+  const auto [v_each, v_calls_each] = run(hists, true);
+  CHECK(v_calls == rows.size());
+  CHECK(v_calls_each == draws.size());
+  CHECK(v_shared == v_each);
+}

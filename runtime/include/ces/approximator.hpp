@@ -35,7 +35,8 @@ public:
   virtual std::span<double> parameters() = 0;
   virtual std::span<const double> parameters() const = 0;
 
-  // out[0 .. output_size()) = f(in[0 .. input_size())).
+  // out[0 .. output_size()) = f(in[0 .. input_size())), a function of `in` and the parameters
+  // alone: outside training mode the draws of a prob<> input with the same bits share one call.
   virtual void forward(const double* in, double* out) const = 0;
   // grad[0 .. parameters().size()) += J(in)^T v, with v of output_size() entries and J the
   // Jacobian of the raw outputs with respect to the parameters at `in`.

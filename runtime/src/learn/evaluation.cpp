@@ -14,7 +14,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <deque>
 #include <limits>
+#include <unordered_map>
 
 #include "../density.hpp"
 #include "../fnv1a.hpp"
@@ -331,6 +334,71 @@ std::size_t row_size(const prob<double>&, std::size_t) {
   return 1;
 }
 
+// Softmax of each block of `bins` raw outputs.
+void block_softmax(std::vector<double>& a, std::size_t bins) {
+  for (std::size_t d = 0; d * bins < a.size(); ++d) {
+    std::vector<double> block(a.begin() + std::ptrdiff_t(d * bins),
+                              a.begin() + std::ptrdiff_t((d + 1) * bins));
+    softmax(block);
+    std::copy(block.begin(), block.end(), a.begin() + std::ptrdiff_t(d * bins));
+  }
+}
+
+// A hash of an input row's bits (the key of the distinct rows of one evaluation).
+std::uint64_t row_hash(const double* x, std::size_t n) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL ^ n;
+  for (std::size_t j = 0; j < n; ++j) {
+    std::uint64_t w;
+    std::memcpy(&w, x + j, sizeof w);
+    h = (h ^ w) * 0xff51afd7ed558ccdULL;
+    h ^= h >> 32;
+  }
+  return h;
+}
+
+// The softmax probabilities of one evaluation's distinct input rows. Outside training the model
+// is a fixed function of its input (approximator::forward's contract), so rows with the same
+// bits (draws of a prob<> built from a few cases, such as a scan rotated by a sampled index)
+// share one forward pass and get exactly the probabilities each would get alone. In training
+// every row moves the input statistics before it is evaluated (also at the first evaluation,
+// which makes them), and each row is evaluated.
+class row_probabilities {
+public:
+  // bins = 0: one softmax over all raw outputs; else one per block of `bins`.
+  row_probabilities(bool share, std::size_t bins) : share_(share), bins_(bins) {}
+  const std::vector<double>& of(fa_core& core, const double* x, std::size_t n, double weight) {
+    if (!share_) return own_ = softmaxed(core.eval_plain(x, n, weight));
+    const std::uint64_t h = row_hash(x, n);
+    const auto [it, fresh] = index_.try_emplace(h, rows_.size());
+    if (!fresh) {
+      const entry& e = rows_[it->second];
+      if (e.n == n && std::memcmp(e.x, x, n * sizeof(double)) == 0) return e.p;
+      return own_ = softmaxed(core.eval_plain(x, n, weight)); // another row of the same hash
+    }
+    rows_.push_back({x, n, softmaxed(core.eval_plain(x, n, weight))});
+    return rows_.back().p;
+  }
+
+private:
+  struct entry {
+    const double* x; // the input's own storage, alive for the evaluation
+    std::size_t n;
+    std::vector<double> p;
+  };
+  std::vector<double> softmaxed(std::vector<double> p) const {
+    if (bins_ == 0)
+      softmax(p);
+    else
+      block_softmax(p, bins_);
+    return p;
+  }
+  bool share_;
+  std::size_t bins_;
+  std::unordered_map<std::uint64_t, std::size_t> index_;
+  std::deque<entry> rows_; // stable references
+  std::vector<double> own_;
+};
+
 // Per-draw evaluation shared by both outputs: classes drawn per input draw, their probabilities.
 template <class P>
 void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in,
@@ -340,11 +408,11 @@ void per_draw(fa_core& core, const std::shared_ptr<fa_state>& state, const P& in
   const bool scored = want_scores();
   if (scored) rec = new_rows_record(state, m);
   cls.resize(m);
+  row_probabilities rows(!training(), 0);
   for (std::size_t i = 0; i < m; ++i) {
     const double* x = row_data(in, d.idx[i]);
     const std::size_t n = row_size(in, d.idx[i]);
-    std::vector<double> p = core.eval_plain(x, n, 1.0 / static_cast<double>(m));
-    softmax(p);
+    const std::vector<double>& p = rows.of(core, x, n, 1.0 / static_cast<double>(m));
     cls[i] = draw_from(p);
     if (scored) {
       rec->inputs.insert(rec->inputs.end(), x, x + n);
@@ -393,18 +461,6 @@ prob<double> histogram_per_draw(fa_core& core, const std::shared_ptr<fa_state>& 
   return prob<double>::from_checked_samples(std::move(v), d.weights, {}, std::move(scores));
 }
 
-} // namespace
-
-namespace {
-// Softmax of each block of `bins` raw outputs.
-void block_softmax(std::vector<double>& a, std::size_t bins) {
-  for (std::size_t d = 0; d * bins < a.size(); ++d) {
-    std::vector<double> block(a.begin() + std::ptrdiff_t(d * bins),
-                              a.begin() + std::ptrdiff_t((d + 1) * bins));
-    softmax(block);
-    std::copy(block.begin(), block.end(), a.begin() + std::ptrdiff_t(d * bins));
-  }
-}
 } // namespace
 
 prob<std::vector<double>> fa_core::eval_histograms(const double* in, std::size_t n) {
@@ -471,12 +527,12 @@ prob<std::vector<double>> histograms_per_draw(fa_core& core, const std::shared_p
   if (scored) rec = new_rows_record(state, m);
   std::vector<std::vector<double>> v(m);
   std::size_t raw = 0;
+  row_probabilities rows(!training(), bins);
   for (std::size_t i = 0; i < m; ++i) {
     const double* x = row_data(in, d.idx[i]);
     const std::size_t n = row_size(in, d.idx[i]);
-    std::vector<double> p = core.eval_plain(x, n, 1.0 / static_cast<double>(m));
+    const std::vector<double>& p = rows.of(core, x, n, 1.0 / static_cast<double>(m));
     raw = p.size();
-    block_softmax(p, bins);
     const std::size_t dims = raw / bins;
     v[i].resize(dims);
     std::vector<double> c(raw);

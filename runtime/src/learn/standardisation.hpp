@@ -24,21 +24,22 @@ namespace ces::detail {
 
 class input_stats final : public approximator {
 public:
-  explicit input_stats(std::size_t in) : in_(in), p_(2 * in + 1, 0.0) {}
+  explicit input_stats(std::size_t in) : in_(in), p_(2 * in + 1, 0.0), sd_(in) {}
   std::string kind() const override { return "inputStandardizer"; }
   std::size_t input_size() const override { return in_; }
   std::size_t output_size() const override { return in_; }
   std::vector<std::size_t> shape() const override { return {in_}; }
-  std::span<double> parameters() override { return p_; }
+  // Writes through the returned span (a weight file's values) are made before the next forward.
+  std::span<double> parameters() override {
+    sd_current_ = false;
+    return p_;
+  }
   std::span<const double> parameters() const override { return p_; }
   void forward(const double* in, double* out) const override {
+    if (!sd_current_) update_sd();
     const double* mean = p_.data();
-    const double* m2 = p_.data() + in_;
-    const double w = p_[2 * in_];
-    for (std::size_t i = 0; i < in_; ++i) {
-      const double sd = w > 0.0 ? std::sqrt(m2[i] / w) : 0.0;
-      out[i] = sd > 1e-9 ? (in[i] - mean[i]) / sd : in[i] - mean[i];
-    }
+    for (std::size_t i = 0; i < in_; ++i)
+      out[i] = sd_[i] > 1e-9 ? (in[i] - mean[i]) / sd_[i] : in[i] - mean[i];
   }
   void backward(const double*, const double*, double*) const override {} // not trained
   // Weighted Welford update with one input row of weight w.
@@ -46,6 +47,7 @@ public:
     double* mean = p_.data();
     double* m2 = p_.data() + in_;
     double& total = p_[2 * in_];
+    sd_current_ = false;
     total += w;
     const double f = w / total;
     for (std::size_t i = 0; i < in_; ++i) {
@@ -56,8 +58,18 @@ public:
   }
 
 private:
+  // sd_ = the standard deviations of p_ whenever sd_current_: computed once per change of the
+  // statistics, not per evaluation.
+  void update_sd() const {
+    const double* m2 = p_.data() + in_;
+    const double w = p_[2 * in_];
+    for (std::size_t i = 0; i < in_; ++i) sd_[i] = w > 0.0 ? std::sqrt(m2[i] / w) : 0.0;
+    sd_current_ = true;
+  }
   std::size_t in_;
   std::vector<double> p_;
+  mutable std::vector<double> sd_;
+  mutable bool sd_current_ = false;
 };
 
 // A shipped kind behind its input statistics: the same kind, shape and parameters (weight files
