@@ -5,6 +5,7 @@
 # ces/numpy).
 #
 #   bench/run-all.sh [build-dir] [repetitions]       (defaults: build, 3)
+#   THREADS=compare bench/run-all.sh ...              also every CES case on 1 and on 2 threads
 #
 # Builds nothing: build the ces_bench target first. Writes the raw JSON to $OUT (default: a
 # scratch directory, removed afterwards) and prints the table of scripts/bench-ratios.py.
@@ -30,4 +31,16 @@ echo "load before: $(uptime)" >&2
   > "$out/ces.json"
 "$py" "$here/bench/numpy_peer.py" --repeats "$reps" > "$out/numpy.json"
 echo "load after:  $(uptime)" >&2
+if [ "${THREADS:-}" = compare ]; then
+  for t in 1 2; do
+    CES_THREADS=$t "$bench" --benchmark_format=json --benchmark_repetitions="$reps" \
+      --benchmark_report_aggregates_only=false ${BENCH_FILTER:+--benchmark_filter="$BENCH_FILTER"} \
+      > "$out/ces_threads$t.json"
+  done
+  echo "load after the thread runs: $(uptime)" >&2
+fi
 "$py" "$here/scripts/bench-ratios.py" "$out/ces.json" "$out/numpy.json"
+if [ "${THREADS:-}" = compare ]; then
+  echo
+  "$py" "$here/scripts/bench-threads.py" "$out/ces_threads1.json" "$out/ces_threads2.json"
+fi
