@@ -29,6 +29,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -433,13 +434,20 @@ struct hand_written_mail_loop {
           transSum += std::fabs(thetaDiff) > 0.4 ? 0.0 : c.max_trans_vel;
         }
         double v = rotSum / double(N), t = transSum / double(N);
-        auto pairRange = [&](int k) { return std::max(scan[k % 24], scan[(k + 1) % 24]); };
+        auto pairRange = [&](int k) {
+          double r[4] = {scan[(k + 23) % 24], scan[k % 24], scan[(k + 1) % 24], scan[(k + 2) % 24]};
+          std::sort(r, r + 4);
+          return r[1];
+        };
         const double front =
             std::min({pairRange(22) + 10.0, pairRange(23), pairRange(0), pairRange(1) + 10.0});
         t = std::min(t, std::max(0.0, 0.8 * (front - 20.0)));
         const double diagonal =
             std::min({pairRange(2), pairRange(3), pairRange(20), pairRange(21)});
         t = std::min(t, std::max(0.0, 1.1 * (diagonal - 20.0)));
+        const double rightSide = std::min({pairRange(4), pairRange(5), pairRange(6)});
+        const double leftSide = std::min({pairRange(17), pairRange(18), pairRange(19)});
+        if (t > 0.0 && std::min(leftSide, rightSide) < 20.0) v = leftSide < rightSide ? -0.2 : 0.2;
         const double right = std::min({pairRange(1), pairRange(2), pairRange(3)});
         const double left = std::min({pairRange(20), pairRange(21), pairRange(22)});
         if ((t > 0.0 || front < 40.0 || diagonal < 40.0) && std::min(left, right) < 35.0)
