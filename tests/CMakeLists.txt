@@ -24,7 +24,9 @@ add_executable(ces_runtime_tests
   runtime/test_errors.cpp
   runtime/test_exact.cpp
   runtime/test_learning.cpp
+  runtime/test_likelihood.cpp
   runtime/test_paper.cpp
+  runtime/test_pose.cpp
   runtime/test_problock.cpp
   runtime/test_statistics.cpp
   runtime/test_threads.cpp

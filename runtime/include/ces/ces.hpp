@@ -10,9 +10,11 @@
 #include <ces/fa.hpp>
 #include <ces/format.hpp>
 #include <ces/library.hpp>
+#include <ces/likelihood.hpp>
 #include <ces/multiply.hpp>
 #include <ces/observe.hpp>
 #include <ces/ops.hpp>
+#include <ces/pose.hpp>
 #include <ces/prob.hpp>
 #include <ces/problock.hpp>
 #include <ces/program.hpp>
