@@ -33,6 +33,11 @@ std::string& weights_path() {
   return p;
 }
 
+std::vector<detail::flag_entry>& program_flags() {
+  static std::vector<detail::flag_entry> flags; // filled before main by the programs' flags
+  return flags;
+}
+
 std::string program_name(int argc, char** argv) {
   if (argc < 1 || !argv[0]) return "program";
   std::string n = argv[0];
@@ -81,6 +86,28 @@ int parse_flags(int argc, char** argv) {
                  "with --robot ros: a ROS remapping or private parameter, e.g. sonar:=/b21/sonar "
                  "or _timeout:=5 (repeatable)")
       ->allow_extra_args(false);
+  std::vector<std::pair<CLI::Option*, bool*>> given;
+  for (const detail::flag_entry& f : program_flags()) {
+    CLI::Option* o = nullptr;
+    switch (f.kind) {
+    case detail::flag_kind::text:
+      o = app.add_option(f.name, *static_cast<std::string*>(f.value), f.help);
+      break;
+    case detail::flag_kind::number:
+      o = app.add_option(f.name, *static_cast<double*>(f.value), f.help);
+      break;
+    case detail::flag_kind::integer:
+      o = app.add_option(f.name, *static_cast<long long*>(f.value), f.help);
+      break;
+    case detail::flag_kind::toggle:
+      o = app.add_flag(f.name, *static_cast<bool*>(f.value), f.help);
+      break;
+    }
+    o->group(name + "'s own flags");
+    if (f.kind != detail::flag_kind::toggle) o->capture_default_str();
+    if (f.required) o->required();
+    given.emplace_back(o, f.given);
+  }
   std::vector<std::string> reversed(ours.rbegin(), ours.rend());
   try {
     app.parse(reversed);
@@ -91,6 +118,7 @@ int parse_flags(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s (see %s --help)\n", name.c_str(), e.what(), name.c_str());
     return 2;
   }
+  for (auto& [o, g] : given) *g = o->count() > 0;
   if (*samples_opt) config().samples = samples;
   if (*seed_opt) seed(seed_value);
   set_training(train);
@@ -162,6 +190,12 @@ int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
         [&] { return user_main(static_cast<int>(storage.size()), pointers.data()); });
   });
 }
+
+namespace detail {
+void register_flag(const flag_entry& entry) {
+  program_flags().push_back(entry);
+}
+} // namespace detail
 
 const std::vector<std::string>& args() {
   return program_args();
