@@ -71,9 +71,7 @@ install(TARGETS ces_runtime EXPORT CESTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ces DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-# Parts of the runtime that grow in their own folders add their sources here.
-foreach(part sim learn)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake")
-    include("${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake")
-  endif()
-endforeach()
+# The parts of the runtime in their own folders add their sources here.
+include("${CMAKE_CURRENT_SOURCE_DIR}/src/sim/sources.cmake")
+include("${CMAKE_CURRENT_SOURCE_DIR}/src/learn/sources.cmake")
+add_subdirectory(src/localization)

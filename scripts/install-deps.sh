@@ -12,6 +12,8 @@ packages=(
   catch2 libbenchmark-dev                   # tests and benchmarks
   liborocos-bfl-dev                         # the particle-filter peer (bench/pf_peer.cpp, tests/peer)
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
+  libmrpt-dev mrpt-apps                     # the MRPT localization peer (peers/mrpt, scripts/mcl-compare.sh)
+  libyaml-cpp-dev zlib1g-dev libpng-dev     # localization: map YAML, gzip laser logs, PNG maps
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
   # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
   ros-core ros-core-dev libroscpp-dev librosbag-dev

@@ -90,6 +90,8 @@ foreach(part sim learn peer)
   endif()
 endforeach()
 
+add_subdirectory(localization) # ces::localization: logs, maps, the likelihood field
+
 # Robot programs from spec §6, compiled by cesc and run in the simulator.
 if(TARGET cesc)
   add_subdirectory(programs)
