@@ -17,3 +17,12 @@ if(TARGET cesc)
   add_ces_executable(mail_sensors mail_sensors.ces)
   target_link_libraries(mail_sensors PRIVATE nlohmann_json::nlohmann_json)
 endif()
+
+# Monte Carlo localization on a recorded laser log (docs/localization.md): examples/mcl.ces,
+# installed as the command ces-mcl.
+if(TARGET cesc AND TARGET ces_localization)
+  add_ces_executable(ces_mcl mcl.ces)
+  target_link_libraries(ces_mcl PRIVATE ces::localization)
+  set_target_properties(ces_mcl PROPERTIES OUTPUT_NAME ces-mcl)
+  install(TARGETS ces_mcl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

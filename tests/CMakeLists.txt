@@ -100,6 +100,9 @@ endif()
 # The ROS backend (docs/ros.md): conversions everywhere, the ROS runs when ROS is installed.
 add_subdirectory(ros)
 
+# ces-mcl end to end (needs cesc and the localization library).
+add_subdirectory(mcl)
+
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
 if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")
   add_subdirectory(translate)

@@ -6,12 +6,14 @@
 find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PNG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 add_library(ces_localization
   carmen_log.cpp        # read_carmen_log: FLASER, ROBOTLASER1, ODOM, PARAM; gzip or plain
   map_files.cpp         # occupancy_grid helpers, read_map / write_map (YAML + PGM / PNG)
   map_from_log.cpp      # map_from_log: ray-cast scans at their reference poses
   likelihood_field.cpp  # distance transform, per-cell log-likelihood table, beam selection
+  mcl_run.cpp           # a localization run on a log: plan, scores, report / trajectory / picture
 )
 add_library(ces::localization ALIAS ces_localization)
 set_target_properties(ces_localization PROPERTIES EXPORT_NAME localization
@@ -20,7 +22,8 @@ target_compile_features(ces_localization PUBLIC cxx_std_20)
 # runtime/src: the runtime's atomic file write (atomic_file.hpp), compiled into ces::runtime.
 target_include_directories(ces_localization PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/src>)
 target_link_libraries(ces_localization PUBLIC ces::runtime
-                      PRIVATE ZLIB::ZLIB yaml-cpp PNG::PNG)
+                      PRIVATE ZLIB::ZLIB yaml-cpp PNG::PNG
+                              $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(ces_localization PRIVATE -Wall -Wextra)
 
 install(TARGETS ces_localization EXPORT CESTargets
