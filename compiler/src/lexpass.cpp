@@ -30,6 +30,18 @@ struct Tok {
   std::size_t end() const { return offset + length; }
 };
 
+// `text` in single quotes, for diagnostics. Built by appending to a reserved string: the
+// equivalent "'" + std::string(text) inserts at the front, which GCC 12 at -O3 misreads as an
+// overlapping memcpy (a false -Wrestrict).
+std::string quoted(std::string_view text) {
+  std::string s;
+  s.reserve(text.size() + 2);
+  s += '\'';
+  s.append(text);
+  s += '\'';
+  return s;
+}
+
 clang::LangOptions cxxLangOptions() {
   clang::LangOptions lo;
   lo.CPlusPlus = lo.CPlusPlus11 = lo.CPlusPlus14 = lo.CPlusPlus17 = lo.CPlusPlus20 = 1;
@@ -188,7 +200,7 @@ private:
   }
   std::string describe(std::size_t i) const {
     if (i >= toks_.size()) return "the end of the file";
-    return "'" + std::string(toks_[i].text) + "'";
+    return quoted(toks_[i].text);
   }
   bool isKeyword(std::string_view name) const {
     // One table of the C++20 keywords, built once and only read (find() adds nothing).
@@ -214,14 +226,14 @@ private:
         return false;
       }
       if (isKeyword(t.text)) {
-        error(t.offset, "'" + std::string(t.text) + "' is not a variable name; " + what +
+        error(t.offset, quoted(t.text) + " is not a variable name; " + what +
                             " lists variables: (inputs; outputs)");
         return false;
       }
       for (const HeaderName& h : list)
         if (h.name == t.text) {
-          error(t.offset, "'" + std::string(t.text) + "' is listed twice among the " +
-                              info.keyword + "'s " + role);
+          error(t.offset,
+                quoted(t.text) + " is listed twice among the " + info.keyword + "'s " + role);
           return false;
         }
       list.push_back(HeaderName{std::string(t.text), t.offset});

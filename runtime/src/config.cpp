@@ -73,9 +73,9 @@ engine_state& state() {
 } // namespace
 
 // Sample buffers are large (8 MB at N = 10^6) and short-lived. glibc returns such blocks to the
-// kernel on free and faults them in again on the next allocation, which made page faults the
-// largest cost of type-I operations (docs/performance.md). Keep freed memory in the process
-// instead: allocations up to 256 MB come from the heap and the heap is trimmed only past 1 GB.
+// kernel on free and faults them in again on the next allocation, which would make page faults
+// the largest cost of type-I operations (docs/performance.md). So freed memory stays in the
+// process: allocations up to 256 MB come from the heap and the heap is trimmed only past 1 GB.
 static void keep_freed_memory() {
 #ifdef __GLIBC__
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);

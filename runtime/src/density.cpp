@@ -414,7 +414,8 @@ double kde1d::exact_terms(double x, const double* c, const double* lw, std::size
 }
 
 // exact_terms for x at or below every sample with equal weights, the commonest exact query
-// (the far tails of multiply_kde: 32 exps were most of its time), with the same result.
+// (the far tails of multiply_kde, where 32 exps a query would be most of its time), with the
+// same result.
 // Rounding is monotone, so the computed terms do not increase along the ascending window: the
 // first is the largest, and once one falls below e^-37 of it so do all after it. The sum starts
 // at exp(0) = 1, and adding less than 2^-53 (e^-37 = 8.5e-17) to a number of at least 1 leaves it

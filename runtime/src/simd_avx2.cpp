@@ -48,7 +48,7 @@ bool apply(const double* in, double* out, std::size_t n) {
   }
   return _mm256_movemask_pd(nan) != 0;
 }
-const __m256d hardware_sqrt(__m256d v) {
+__m256d hardware_sqrt(__m256d v) {
   return _mm256_sqrt_pd(v);
 }
 } // namespace

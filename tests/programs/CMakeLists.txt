@@ -16,8 +16,9 @@ add_test(NAME "robot program: the same seed gives the same report"
          COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_spin> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/same_report.cmake)
 
-# Spec §5 only (issue 4's "done when"): a net trained only through a branch in a problock, and a
-# plain double computed from an expectation trained with .train(), both with default settings.
+# Training with default settings (docs/language.md, "Function approximators"): a net trained
+# only through a branch in a problock, and a plain double computed from an expectation trained
+# with .train().
 add_ces_executable(ces_spec_learning spec_learning.ces)
 add_test(NAME "learning program: spec_learning learns both tasks with default settings"
          COMMAND ces_spec_learning)

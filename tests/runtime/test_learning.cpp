@@ -192,8 +192,8 @@ TEST_CASE(
     "[learning]") {
   // Table 1's netX reads newSonar, which carries the scores of many evaluations of netSonar. A
   // value keeps at most 24 parts; the youngest are kept, and among equally young ones the newest
-  // evaluation, so the approximator that made the value always has its own part. (Ties used to
-  // keep list order, which dropped the appended newest part: netX got no gradient at all.)
+  // evaluation, so the approximator that made the value always has its own part. (Ties kept in
+  // list order would drop the appended newest part, and netX would get no gradient at all.)
   ces_test::sampling s(200, 5);
   training_mode on;
   fa<std::vector<double>, prob<double>> a(fa_name{"upstream"}, twoLayerNeuronet, 1, 1, 3);

@@ -535,7 +535,7 @@ TEST_CASE("interface: the guided operator's widest weave keeps the robot clear o
   const guided_route r = drive_guided(o, 760);
   INFO("x " << r.x_min << ".." << r.x_max << ", closest " << r.clearance_min);
   // The aim stays where the base would stand 5 cm clear of the walls; the path swings less
-  // than the aim, so it stays clear by more than 10 cm (measured: 29 cm).
+  // than the aim, so it stays clear by more than 10 cm (about 29 cm on this route).
   CHECK(r.collisions == 0);
   CHECK(r.clearance_min > 0.1);
   CHECK(r.x_max - r.x_min > 1.1); // most of the free stretch (1.78 m: 2.4 less 2 x 0.31)
