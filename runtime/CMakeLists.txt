@@ -75,3 +75,5 @@ foreach(part sim learn)
     include("${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/sources.cmake")
   endif()
 endforeach()
+
+add_subdirectory(src/datasets) # robot-side data: labelled CSV files, predictions (ces::datasets)

@@ -13,6 +13,7 @@ packages=(
   liborocos-bfl-dev                         # the particle-filter peer (bench/pf_peer.cpp, tests/peer)
   libcli11-dev nlohmann-json3-dev           # program flags, weight files, reports
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
+  zlib1g-dev python3-sklearn                # ces::datasets (gzip); the wall-following peers
   # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
   ros-core ros-core-dev libroscpp-dev librosbag-dev
   python3-rosbag python3-rostopic python3-rosparam python3-rosmaster    # rosbag, rostopic, rosmaster

@@ -82,7 +82,7 @@ add_test(NAME "package: consumer builds and runs"
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 
 # Tests of runtime parts that live in their own folders.
-foreach(part sim learn peer)
+foreach(part sim learn peer datasets)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()
