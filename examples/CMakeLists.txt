@@ -17,3 +17,10 @@ if(TARGET cesc)
   add_ces_executable(mail_sensors mail_sensors.ces)
   target_link_libraries(mail_sensors PRIVATE nlohmann_json::nlohmann_json)
 endif()
+
+# A real robot's 24-sonar ring (data/uci-wall-following/): a net trained on the labelled readings
+# picks the wall-following command (docs/learning.md, "Real sonar"; scripts/wall-following.sh).
+if(TARGET cesc)
+  add_ces_executable(wall_following wall_following.ces)
+  target_link_libraries(wall_following PRIVATE ces::datasets)
+endif()
