@@ -150,10 +150,19 @@ def scores(preds):
     confusion = np.zeros((len(CLASSES), len(CLASSES)), dtype=int)
     for t, g in zip(y, guess):
         confusion[t, g] += 1
+    # What the probabilities buy: how often the model is wrong where it is sure (the chosen
+    # class at 0.9 or more) and where it is not, and how sure it was on the readings it got wrong.
+    sure = conf >= 0.9
+    unsure_share = float(np.mean(~sure))
+    spread = {"unsure_share": round(unsure_share, 4),
+              "error_when_sure": round(float(np.mean(~right[sure])), 4) if sure.any() else None,
+              "error_when_unsure": round(float(np.mean(~right[~sure])), 4) if (~sure).any() else None,
+              "errors_flagged_unsure": round(float(np.mean(~sure[~right])), 4) if (~right).any() else None,
+              "wrong_median_p": round(float(np.median(conf[~right])), 4) if (~right).any() else None}
     return {"accuracy": round(float(right.mean()), 4), "macro_f1": round(float(np.mean(f1)), 4),
             "train_s": round(float(np.mean([p["train_s"] for p in preds])), 3),
             "predict_us": round(float(np.mean([p["predict_us"] for p in preds])), 2),
-            "ece": round(float(ece), 4), "rows": int(len(y))}, confusion
+            "ece": round(float(ece), 4), "rows": int(len(y)), "spread": spread}, confusion
 
 
 def cmd_report(a):
@@ -201,8 +210,11 @@ def cmd_report(a):
     for kind in kinds:
         for m in MODELS:
             s = report[kind][m]
+            u = s["spread"]
             print(f"{kind:14s} {m:15s} accuracy {s['accuracy']:.4f}  macro-F1 {s['macro_f1']:.4f}  "
-                  f"ECE {s['ece']:.4f}  train {s['train_s']:.2f} s  predict {s['predict_us']:.1f} us")
+                  f"ECE {s['ece']:.4f}  train {s['train_s']:.2f} s  predict {s['predict_us']:.1f} us  "
+                  f"unsure {u['unsure_share']:.3f}: errors {u['error_when_sure']} sure / "
+                  f"{u['error_when_unsure']} unsure, {u['errors_flagged_unsure']} of errors unsure")
 
 
 def cmd_check(a):
