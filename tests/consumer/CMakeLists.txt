@@ -9,6 +9,11 @@ target_link_libraries(spec_program PRIVATE ces::runtime)
 enable_testing()
 add_test(NAME spec_program COMMAND spec_program)
 
+# The robot-side data layer (ces::datasets, a static library that links zlib).
+add_executable(datasets_program datasets_program.cpp)
+target_link_libraries(datasets_program PRIVATE ces::datasets)
+add_test(NAME datasets_program COMMAND datasets_program)
+
 # The optional component ros (docs/ros.md), when CES was built with the ROS packages.
 if(CES_EXPECT_ROS AND NOT CES_ros_FOUND)
   message(FATAL_ERROR "CES was built with the ROS backend, but find_package(CES COMPONENTS ros) does not find it")
