@@ -54,8 +54,6 @@ def splits(d):
 
 
 def cmd_split(a):
-    import numpy as np
-    from sklearn.model_selection import StratifiedKFold
     rows = read_rows(a.csv)
     if a.rows:
         rows = rows[: a.rows]
@@ -70,6 +68,8 @@ def cmd_split(a):
     write_rows(os.path.join(a.dir, "chronological", "train.csv"), train)
     write_rows(os.path.join(a.dir, "chronological", "test.csv"), test)
     if a.folds > 1:
+        import numpy as np
+        from sklearn.model_selection import StratifiedKFold
         labels = np.array([r.rsplit(",", 1)[1] for r in rows])
         folds = StratifiedKFold(n_splits=a.folds, shuffle=True, random_state=a.seed)
         for i, (tr, te) in enumerate(folds.split(np.zeros(n), labels)):
