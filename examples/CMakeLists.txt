@@ -26,3 +26,10 @@ if(TARGET cesc AND TARGET ces_localization)
   set_target_properties(ces_mcl PROPERTIES OUTPUT_NAME ces-mcl)
   install(TARGETS ces_mcl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# A real robot's 24-sonar ring (data/uci-wall-following/): a net trained on the labelled readings
+# picks the wall-following command (docs/learning.md, "Real sonar"; scripts/wall-following.sh).
+if(TARGET cesc)
+  add_ces_executable(wall_following wall_following.ces)
+  target_link_libraries(wall_following PRIVATE ces::datasets)
+endif()
