@@ -8,6 +8,7 @@ add_executable(ces_localization_tests
   test_likelihood_field.cpp
   test_map_files.cpp
   test_map_from_log.cpp
+  test_mcl_run.cpp
 )
 target_link_libraries(ces_localization_tests PRIVATE ces::localization ces_catch_main ZLIB::ZLIB
                       PNG::PNG)

@@ -9,9 +9,10 @@
 // Burgard and Fox, Table 5.6) as a library draw: the motion between two odometry poses is split
 // into a rotation, a translation and a rotation, each perturbed by a normal whose variance is
 // a1 rot^2 + a2 trans^2 (rotations) or a3 trans^2 + a4 (rot1^2 + rot2^2) (translation), drawn
-// once per sample. A motion shorter than 1 cm has no first rotation (its direction is noise).
-// A backward motion (the direction opposite the heading) counts its first rotation's noise from
-// the nearer of the two directions, as amcl does, so reversing is not seen as a half turn.
+// once per sample. The noise of a motion shorter than 1 cm has no first-rotation part (its
+// direction is noise), and a backward motion (the direction opposite the heading) counts its
+// rotations' noise from the nearer of the two directions, as amcl does, so reversing is not
+// seen as a half turn; with all alphas 0 the motion is applied exactly.
 #pragma once
 
 #include <ces/prob.hpp>
@@ -40,7 +41,14 @@ std::array<std::array<double, 3>, 3> covariance(const prob<pose2d>& p);
 struct odometry_motion {
   double rot1 = 0.0, trans = 0.0, rot2 = 0.0;
 };
+// Exact: apply_motion(from, motion_between(from, to)) is `to` (to rounding).
 odometry_motion motion_between(const pose2d& from, const pose2d& to);
+// The magnitudes the motion model's noise is computed from: |rot1| and |rot2| taken from the
+// nearer of forward and backward, and no first rotation for a motion shorter than 1 cm.
+struct odometry_noise_terms {
+  double rot1 = 0.0, trans = 0.0, rot2 = 0.0;
+};
+odometry_noise_terms noise_terms(const odometry_motion& m);
 // The pose reached from `p` by the motion.
 pose2d apply_motion(const pose2d& p, const odometry_motion& m);
 

@@ -56,10 +56,21 @@ odometry_motion motion_between(const pose2d& from, const pose2d& to) {
   const double dx = to.x - from.x, dy = to.y - from.y;
   odometry_motion m;
   m.trans = std::hypot(dx, dy);
-  // Shorter than 1 cm the direction of travel is noise: all the turn is the second rotation.
-  m.rot1 = m.trans < 0.01 ? 0.0 : wrap_angle(std::atan2(dy, dx) - from.theta);
+  // The decomposition is exact (apply_motion(from, m) == to): the rule for short motions is in
+  // the noise, not here.
+  m.rot1 = m.trans > 0.0 ? wrap_angle(std::atan2(dy, dx) - from.theta) : 0.0;
   m.rot2 = wrap_angle(to.theta - from.theta - m.rot1);
   return m;
+}
+
+odometry_noise_terms noise_terms(const odometry_motion& m) {
+  // Shorter than 1 cm the direction of travel is noise: its first rotation carries no noise.
+  // A backward motion counts the noise of the forward motion it mirrors (amcl's rule).
+  const double r1 =
+      m.trans < 0.01 ? 0.0
+                     : std::min(std::abs(m.rot1), std::abs(wrap_angle(m.rot1 - std::numbers::pi)));
+  const double r2 = std::min(std::abs(m.rot2), std::abs(wrap_angle(m.rot2 - std::numbers::pi)));
+  return {r1, m.trans, r2};
 }
 
 pose2d apply_motion(const pose2d& p, const odometry_motion& m) {
@@ -74,16 +85,11 @@ prob<pose2d> sample_motion_model_odometry(const prob<pose2d>& x, const pose2d& f
       throw error(fmt::format("sample_motion_model_odometry: alpha{} = {} must be finite and >= 0",
                               k + 1, alpha[k]));
   const odometry_motion m = motion_between(from, to);
-  // The noise of a backward motion is that of the forward motion it mirrors.
-  const double rot1_noise =
-      std::min(std::abs(m.rot1), std::abs(wrap_angle(m.rot1 - std::numbers::pi)));
-  const double rot2_noise =
-      std::min(std::abs(m.rot2), std::abs(wrap_angle(m.rot2 - std::numbers::pi)));
-  const double t2 = m.trans * m.trans;
-  const double sd_rot1 = std::sqrt(alpha[0] * rot1_noise * rot1_noise + alpha[1] * t2);
-  const double sd_trans =
-      std::sqrt(alpha[2] * t2 + alpha[3] * (rot1_noise * rot1_noise + rot2_noise * rot2_noise));
-  const double sd_rot2 = std::sqrt(alpha[0] * rot2_noise * rot2_noise + alpha[1] * t2);
+  const odometry_noise_terms q = noise_terms(m);
+  const double t2 = q.trans * q.trans;
+  const double sd_rot1 = std::sqrt(alpha[0] * q.rot1 * q.rot1 + alpha[1] * t2);
+  const double sd_trans = std::sqrt(alpha[2] * t2 + alpha[3] * (q.rot1 * q.rot1 + q.rot2 * q.rot2));
+  const double sd_rot2 = std::sqrt(alpha[0] * q.rot2 * q.rot2 + alpha[1] * t2);
   if (sd_rot1 == 0.0 && sd_trans == 0.0 && sd_rot2 == 0.0) {
     // No noise: the motion applied to every value; exact stays exact.
     std::vector<pose2d> v(x.values());
