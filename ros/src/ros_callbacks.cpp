@@ -1,6 +1,7 @@
 // ros_robot (ros_robot.hpp): the subscriptions' callbacks and the lookups of truths and labels.
 #include "ros_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -119,15 +120,49 @@ void ros_robot::on_report(const rosmsg::ptr<rosmsg::String>& m) {
           {ros::Time(p.at(0).get<std::uint32_t>(), p.at(1).get<std::uint32_t>()),
            p.size() > 2 && p.at(2).get<bool>()});
   }
-  reports_.push_back(
-      {ros::Time(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>()),
-       std::move(j["report"])});
+  const ros::Time stamp(j["stamp_sec"].get<std::uint32_t>(), j["stamp_nsec"].get<std::uint32_t>());
+  exact_instant& x = exact_[stamp];
+  const nlohmann::json& rep = j["report"];
+  if (rep.contains("scans") && rep["scans"].is_number()) x.scans = rep["scans"].get<long>();
+  if (rep.contains("sim_seconds") && rep["sim_seconds"].is_number())
+    x.sim_seconds = rep["sim_seconds"].get<double>();
+  if (j.contains("exact") && j["exact"].is_object()) {
+    const nlohmann::json& e = j["exact"];
+    if (e.contains("sonar_cm") && e["sonar_cm"].is_array() && e["sonar_cm"].size() == sonar_count) {
+      std::array<double, sonar_count> cm{};
+      for (std::size_t k = 0; k < sonar_count; ++k) cm[k] = e["sonar_cm"][k].get<double>();
+      x.sonar_cm = cm;
+    }
+    if (e.contains("odom") && e["odom"].is_array() && e["odom"].size() == 2)
+      x.odom = {e["odom"][0].get<double>(), e["odom"][1].get<double>()};
+    if (e.contains("truth") && e["truth"].is_array() && e["truth"].size() == 3)
+      x.truth = rosconv::planar_pose{e["truth"][0].get<double>(), e["truth"][1].get<double>(),
+                                     e["truth"][2].get<double>()};
+  }
+  reports_.push_back({stamp, std::move(j["report"])});
   if (reports_.size() > 8) reports_.pop_front();
 }
 
 std::optional<rosconv::planar_pose> ros_robot::truth_now() {
   queue_.callAvailable(ros::WallDuration(0));
   if (!opt_.training && truths_.empty() && truth_sub_.getNumPublishers() == 0) return std::nullopt;
+  if (simulator_present() && scans_read_ > 0) {
+    // The truth of the program's instant (the delivered scan's, or a button press's after it),
+    // as in one process, where GETTARGET reads the pose at the current tick; the simulator
+    // sends both with that stamp, the exact one in its report.
+    auto ready = [&] {
+      const exact_instant* x = exact_at(program_time_);
+      return x && x->truth &&
+             std::any_of(truths_.begin(), truths_.end(),
+                         [&](const stamped_pose& p) { return p.stamp == program_time_; });
+    };
+    wait(ready, "ground-truth pose", topic(truth_sub_), false, [&] {
+      return fmt::format("no ground truth and simulator's report stamped {:.3f} (the program's "
+                         "time) arrived on {} and {}",
+                         program_time_.toSec(), topic(truth_sub_), topic(report_sub_));
+    });
+    return *exact_at(program_time_)->truth;
+  }
   auto ready = [&] { return !truths_.empty() && in_cycle(truths_.back().stamp); };
   wait(ready, "ground-truth pose (training mode)", topic(truth_sub_), false, [&] {
     return truths_.empty()
@@ -140,6 +175,14 @@ std::optional<rosconv::planar_pose> ros_robot::truth_now() {
   for (auto it = truths_.rbegin(); it != truths_.rend(); ++it)
     if (it->stamp <= until) return it->pose;
   return truths_.front().pose;
+}
+
+std::optional<stamped_label> ros_robot::current_label() const {
+  if (labels_.empty()) return std::nullopt;
+  const ros::Time ref = image_read_ ? image_read_stamp_ : scan_stamp_;
+  for (auto it = labels_.rbegin(); it != labels_.rend(); ++it)
+    if (it->stamp <= ref + ros::Duration(sync_tolerance_)) return *it;
+  return labels_.front();
 }
 
 std::optional<stamped_label> ros_robot::label_now() {

@@ -60,6 +60,21 @@ std::string channel_key(target_channel c) {
   return "?";
 }
 
+// The simulator's wraps (runtime/src/sim/simulator_state.hpp), so that the errors are the ones
+// of a run in one process bit for bit.
+double sim_wrap_pi(double a) { // (-pi, pi]
+  a = std::fmod(a, 2 * rosconv::pi);
+  if (a <= -rosconv::pi) a += 2 * rosconv::pi;
+  if (a > rosconv::pi) a -= 2 * rosconv::pi;
+  return a;
+}
+double sim_wrap_half(double a) { // (-pi/2, pi/2]
+  a = std::fmod(a, rosconv::pi);
+  if (a <= -rosconv::pi / 2) a += rosconv::pi;
+  if (a > rosconv::pi / 2) a -= rosconv::pi;
+  return a;
+}
+
 } // namespace
 
 ros_robot::ros_robot(const ros_robot_options& o) : opt_(o) {
@@ -133,8 +148,13 @@ void ros_robot::get_sonar(std::span<double, sonar_count> ranges_cm) {
   if (!connections_awaited_) await_publisher_connections();
   queue_.callAvailable(ros::WallDuration(0));
   if (stamp_matched()) {
+    // With a simulator behind the topics, also its report of the scan to be delivered (its
+    // exact readings; deliver_scan).
     auto ready = [&] {
-      return !scan_queue_.empty() && (scan_due_.isZero() || scan_queue_.back().stamp >= scan_due_);
+      if (scan_queue_.empty() || !(scan_due_.isZero() || scan_queue_.back().stamp >= scan_due_))
+        return false;
+      if (!simulator_present()) return true;
+      return exact_at(scan_queue_[every_scan_ ? 0 : scan_at_program_time()].stamp) != nullptr;
     };
     if (!ready()) wait(ready, "sonar scan", topic(sonar_sub_), true);
     scan_due_ = ros::Time();
@@ -154,8 +174,18 @@ odometry_reading ros_robot::odometry_of_delivered_scan() {
   odometry_reading r;
   unread_rot_ = unread_trans_ = 0;
   while (!odom_queue_.empty() && odom_queue_.front().stamp <= until) {
-    r.rotation += odom_queue_.front().rotation;
-    r.transl += odom_queue_.front().transl * 100;
+    // The simulator's reading itself when its report gives it (the pose's round trip through
+    // ROS rounds it). One cycle's reading is then the one-process reading bit for bit; a sum
+    // of several moving cycles' may differ from the simulator's in the last bit (it sums in
+    // metres).
+    const exact_instant* x = exact_at(odom_queue_.front().stamp);
+    if (x && x->odom) {
+      r.rotation += x->odom->first;
+      r.transl += x->odom->second;
+    } else {
+      r.rotation += odom_queue_.front().rotation;
+      r.transl += odom_queue_.front().transl * 100;
+    }
     odom_queue_.pop_front();
   }
   line_odom_rot_ += r.rotation;
@@ -186,6 +216,7 @@ void ros_robot::image_of_delivered_scan(std::span<double, image_pixels> pixels) 
   wait([&] { return image_seq_ > 0 && in_cycle(image_stamp_); }, "camera image", topic(image_sub_),
        false,
        [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
+  flush_gesture();
   const ros::Time until = cycle_ref() + ros::Duration(sync_tolerance_);
   while (image_queue_.size() > 1 && image_queue_[1].stamp <= until) image_queue_.pop_front();
   image_read_ = image_seq_;
@@ -204,6 +235,7 @@ void ros_robot::get_image(std::span<double, image_pixels> pixels) {
        topic(image_sub_),
        [&] { return image_seq_ > 0 && image_seq_ == image_read_ && in_cycle(image_stamp_); },
        [&] { return no_reading_or_stale("image", image_seq_, image_stamp_, topic(image_sub_)); });
+  flush_gesture();
   image_read_ = image_seq_;
   image_read_stamp_ = image_stamp_;
   std::copy(image_.begin(), image_.end(), pixels.begin());
@@ -344,24 +376,74 @@ void ros_robot::note_target(std::string_view name, target_channel, double value)
 
 void ros_robot::note_estimate(target_channel c, double estimate, double truth) {
   if (!std::isfinite(truth) || !std::isfinite(estimate)) return;
-  double e = estimate - truth;
   switch (c) {
-  case target_channel::x:
-    sq_x_ += (e / 100) * (e / 100), ++n_x_;
-    break;
-  case target_channel::y:
-    sq_y_ += (e / 100) * (e / 100), ++n_y_;
-    break;
-  case target_channel::theta:
-    e = rosconv::wrap_pi(e), sq_theta_ += e * e, ++n_theta_;
-    break;
-  case target_channel::alpha:
-    e = std::remainder(e, rosconv::pi), sq_alpha_ += e * e, ++n_alpha_;
-    break;
-  default:
+  case target_channel::x: {
+    const double e = (estimate - truth) / 100;
+    sq_x_ += e * e, ++n_x_;
+    note_position_error(0, e);
     break;
   }
+  case target_channel::y: {
+    const double e = (estimate - truth) / 100;
+    sq_y_ += e * e, ++n_y_;
+    note_position_error(1, e);
+    break;
+  }
+  case target_channel::theta: {
+    const double e = sim_wrap_pi(estimate - truth);
+    sq_theta_ += e * e, ++n_theta_;
+    break;
+  }
+  case target_channel::alpha: {
+    const double e = sim_wrap_half(estimate - truth);
+    sq_alpha_ += e * e, ++n_alpha_;
+    break;
+  }
+  case target_channel::gesture_left:
+  case target_channel::gesture_right:
+  case target_channel::gesture: {
+    // As the simulator scores them: per image, wrong when any gesture estimate of it is on the
+    // wrong side; an image with a person in view is a test example, one without a blank one.
+    const bool wrong = c == target_channel::gesture ? std::lround(estimate) != std::lround(truth)
+                                                    : (estimate > 0.5) != (truth > 0.5);
+    const std::optional<stamped_label> l = current_label();
+    if (!l) break;
+    gacc_.any = true;
+    gacc_.wrong = gacc_.wrong || wrong;
+    gacc_.person = l->person >= 0 ? l->person == 1 : (l->left || l->right);
+    break;
+  }
+  }
   if (trace_) line_estimates_[channel_key(c)] = {estimate, truth};
+}
+
+void ros_robot::note_position_error(int axis, double e) {
+  // The cycle and the time of the program's instant: the simulator's own figures when it
+  // reports them, else the delivered scan's.
+  const exact_instant* x = exact_at(program_time_);
+  const long cycle = x && x->scans >= 0 ? x->scans : scans_read_;
+  const double now = x ? x->sim_seconds : (program_time_ - t0_).toSec();
+  if (position_scan_ != cycle) {
+    position_scan_ = cycle;
+    position_have_[0] = position_have_[1] = false;
+  }
+  position_error_[axis] = e;
+  position_have_[axis] = true;
+  if (position_have_[0] && position_have_[1] && now > 10.0)
+    position_error_max_m_ =
+        std::max(position_error_max_m_, std::hypot(position_error_[0], position_error_[1]));
+}
+
+void ros_robot::flush_gesture() {
+  if (!gacc_.any) return;
+  if (gacc_.person) {
+    ++gesture_examples_;
+    gesture_errors_ += gacc_.wrong;
+  } else {
+    ++gesture_blank_examples_;
+    gesture_blank_errors_ += gacc_.wrong;
+  }
+  gacc_ = {};
 }
 
 void ros_robot::note_trace_values(std::string_view name, std::span<const double> values) {
@@ -371,6 +453,7 @@ void ros_robot::note_trace_values(std::string_view name, std::span<const double>
 void ros_robot::finish() {
   if (finished_) return;
   finished_ = true;
+  flush_gesture();
   const double wall = seconds_since(wall_start_);
   if (ros::ok()) {
     stop_robot();
@@ -407,7 +490,7 @@ void ros_robot::wait_for_master(double seconds) {
     if (seconds_since(start) >= seconds)
       throw robot_fault(fmt::format(
           "--robot ros: no ROS master at {} (ROS_MASTER_URI) after {} s; start one (roscore, "
-          "or rosmaster --core) or point ROS_MASTER_URI at the robot's",
+          "or rosmaster --core) or point ROS_MASTER_URI at the robot's master",
           ros::master::getURI(), seconds));
     ::usleep(100000);
   }

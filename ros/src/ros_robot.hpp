@@ -251,6 +251,40 @@ private:
   std::deque<stamped_label> labels_;
   std::deque<stamped_report> reports_;
 
+  // What a simulator's report says of the instant it is stamped with: its scan count and
+  // simulated time, and (each cycle) its readings and (each cycle and press) the true pose as
+  // the simulator's doubles. The standard messages carry them rounded (LaserScan's ranges are
+  // float32, a yaw goes through a quaternion); with these the program reads exactly what it
+  // reads in one process. Kept 30 s back from the delivered scan (a reading older than that
+  // is not looked up again).
+  struct exact_instant {
+    long scans = -1;
+    double sim_seconds = 0;
+    std::optional<std::array<double, sonar_count>> sonar_cm;
+    std::optional<std::pair<double, double>> odom; // rad, cm
+    std::optional<rosconv::planar_pose> truth;
+  };
+  std::map<ros::Time, exact_instant> exact_;
+  const exact_instant* exact_at(const ros::Time& stamp) const {
+    const auto it = exact_.find(stamp);
+    return it == exact_.end() ? nullptr : &it->second;
+  }
+  // The label of the image GETIMAGE returned last, without waiting (label_now's choice).
+  std::optional<stamped_label> current_label() const;
+  // The estimates' figures the simulator computes in one process (its trace_and_report.cpp),
+  // computed the same way here: the simulator behind the topics never sees the estimates.
+  void note_position_error(int axis, double e);
+  void flush_gesture();
+  long position_scan_ = -1;
+  double position_error_[2] = {0, 0};
+  bool position_have_[2] = {false, false};
+  double position_error_max_m_ = -1;
+  struct gesture_acc {
+    bool any = false, wrong = false, person = false;
+  } gacc_;
+  long gesture_examples_ = 0, gesture_errors_ = 0, gesture_blank_examples_ = 0,
+       gesture_blank_errors_ = 0;
+
   double sq_x_ = 0, sq_y_ = 0, sq_theta_ = 0, sq_alpha_ = 0;
   long n_x_ = 0, n_y_ = 0, n_theta_ = 0, n_alpha_ = 0;
 

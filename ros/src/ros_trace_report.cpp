@@ -21,6 +21,18 @@ void ros_robot::deliver_scan(std::optional<std::size_t> index) {
   }
   close_line();
   scan_cm_ = pending_scan_cm_;
+  if (const exact_instant* x = exact_at(stamp); x && x->sonar_cm) {
+    // The simulator's doubles, which the LaserScan carries as float32 metres: they must agree
+    // to float32's precision, or the two are not of the same scan.
+    for (std::size_t k = 0; k < sonar_count; ++k)
+      if (!(std::fabs((*x->sonar_cm)[k] - scan_cm_[k]) <= 1e-6 * std::max(1.0, scan_cm_[k])))
+        throw robot_fault(fmt::format(
+            "--robot ros: the simulator's report stamped {:.3f} gives sonar {} as {} cm, its scan "
+            "on {} as {} cm",
+            stamp.toSec(), k, (*x->sonar_cm)[k], topic(sonar_sub_), scan_cm_[k]));
+    scan_cm_ = *x->sonar_cm;
+  }
+  exact_.erase(exact_.begin(), exact_.lower_bound(earlier(stamp, 30.0)));
   scan_read_ = scan_seq_;
   now_stamp_ = stamp;
   program_time_ = stamp;
@@ -131,6 +143,20 @@ std::string ros_robot::report_text(double wall) {
     r["orientation_source"] = n_theta_ > 0 ? "theta" : "alpha";
     r["orientation_rmse_rad"] =
         n_theta_ > 0 ? rmse(sq_theta_, n_theta_) : rmse(sq_alpha_, n_alpha_);
+  }
+  if (sim)
+    r["position_error_max_m"] = position_error_max_m_ >= 0 ? nlohmann::json(position_error_max_m_)
+                                                           : nlohmann::json(nullptr);
+  // The gestures' figures: the backend's own (the simulator never sees the estimates); on a
+  // real robot only when labels came with the images.
+  if (sim || gesture_examples_ + gesture_blank_examples_ > 0) {
+    r["gesture_test_examples"] = gesture_examples_;
+    r["gesture_error_rate"] =
+        gesture_examples_ > 0 ? nlohmann::json(double(gesture_errors_) / double(gesture_examples_))
+                              : nlohmann::json(nullptr);
+    r["gesture_errors"] = gesture_errors_;
+    r["gesture_blank_examples"] = gesture_blank_examples_;
+    r["gesture_blank_errors"] = gesture_blank_errors_;
   }
   r["unattributed_train_calls"] = unattributed_;
   r["wall_seconds"] = wall;

@@ -198,15 +198,20 @@ private:
     publish_report(stamp_of(sim_.time()));
   }
 
-  void publish_report(const ros::Time& stamp) {
+  // The report of the simulator at `stamp`, with the button presses so far and `exact`: the
+  // readings of this instant as the simulator's doubles (sonar in cm, the odometry reading, the
+  // true pose), which the standard messages carry only rounded (LaserScan's float32 ranges, a
+  // quaternion's yaw), so that the backend hands the program exactly what it gets in-process.
+  void publish_report(const ros::Time& stamp, const std::string& exact = {}) {
     rosmsg::String rep;
     std::string presses;
     for (const auto& [t, at_scan] : press_stamps_)
       presses += fmt::format("{}[{}, {}, {}]", presses.empty() ? "" : ", ", t.sec, t.nsec,
                              at_scan ? "true" : "false");
-    const std::string text = fmt::format(
-        "{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"press_stamps\": [{}], \"report\": {}}}",
-        stamp.sec, stamp.nsec, presses, sim_.report_json());
+    const std::string text =
+        fmt::format("{{\"stamp_sec\": {}, \"stamp_nsec\": {}, \"press_stamps\": [{}], "
+                    "\"exact\": {{{}}}, \"report\": {}}}",
+                    stamp.sec, stamp.nsec, presses, exact, sim_.report_json());
     rep.data.assign(text.begin(), text.end());
     report_pub_.publish(rep);
   }
@@ -264,8 +269,15 @@ private:
       const bool pressed = sim_.get_button();
       publish_clock(sim_.time());
       if (pressed) {
-        press_stamps_.push_back({stamp_of(sim_.time()), sim_.time() + tick / 2 >= next});
-        publish_report(stamp_of(sim_.time()));
+        // The program's GETTARGET after the press reads the truth of the press's instant (in
+        // one process: the pose at the current tick).
+        const ros::Time at = stamp_of(sim_.time());
+        press_stamps_.push_back({at, sim_.time() + tick / 2 >= next});
+        const pose2 truth = sim_.true_pose();
+        const vec2 v = sim_.true_velocity();
+        truth_pub_.publish(
+            odometry_message(at, "world", {truth.x, truth.y, truth.theta}, v.x, v.y));
+        publish_report(at, exact_truth(truth));
         button_pub_.publish(rosmsg::Empty());
         awaiting_press_ = false;
         if (sim_.time() + tick / 2 < next) return false;
@@ -313,7 +325,11 @@ private:
                      sim_.visible_gesture() >= 0 ? 1 : 0};
     label_pub_.publish(label);
 
-    publish_report(stamp);
+    std::string exact = "\"sonar_cm\": [";
+    for (std::size_t k = 0; k < sonar_count; ++k)
+      exact += fmt::format("{}{}", k ? ", " : "", scan[k]);
+    exact += fmt::format("], \"odom\": [{}, {}], {}", o.rotation, o.transl, exact_truth(truth));
+    publish_report(stamp, exact);
 
     rosmsg::LaserScan ls;
     ls.header.stamp = stamp;
@@ -328,6 +344,11 @@ private:
     const auto r = rosconv::sonar_to_scan_ranges(scan);
     ls.ranges.assign(r.begin(), r.end());
     sonar_pub_.publish(ls);
+  }
+
+  // fmt's "{}" writes a double's shortest exact representation: it is read back bit for bit.
+  static std::string exact_truth(const pose2& truth) {
+    return fmt::format("\"truth\": [{}, {}, {}]", truth.x, truth.y, truth.theta);
   }
 
   node_params p_;
