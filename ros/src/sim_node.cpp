@@ -21,6 +21,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -29,6 +30,7 @@
 #include <deque>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -160,7 +162,13 @@ public:
         if (step(cmd) || !p_.lockstep) publish_cycle();
       }
     } catch (const time_up&) {
-      // ~time is used up: the run ends as a program's does.
+      // ~time is used up: the run ends as a program's does, and says so (someone waiting on
+      // the node, a recording, cannot tell otherwise).
+      sim_.finish();
+      std::printf("ces_sim_node: %g simulated seconds (~time) done%s%s; exiting\n", p_.time_limit,
+                  p_.report.empty() ? "" : ", report ", p_.report.c_str());
+      std::fflush(stdout);
+      return 0;
     }
     sim_.finish();
     return 0;
@@ -366,13 +374,93 @@ private:
   rosconv::planar_pose odom_pose_;
 };
 
+// The node's private parameters (read_params), each `_name:=value` on the command line.
+constexpr const char* param_names[] = {"world",
+                                       "seed",
+                                       "lockstep",
+                                       "rate",
+                                       "guide",
+                                       "guide_weave",
+                                       "guide_turn_every",
+                                       "time",
+                                       "report",
+                                       "trace",
+                                       "people",
+                                       "dispatcher",
+                                       "start_time",
+                                       "min_subscribers",
+                                       "start_delay",
+                                       "keep_params"};
+
+constexpr const char* usage =
+    R"(usage: ces_sim_node [_name:=value ...] [ROS remappings, __name:=..., __ns:=...]
+The 24-sonar corridor simulator as a ROS node (docs/ros.md). Private parameters:
+  _seed:=N               the simulator's seed (1)
+  _lockstep:=true|false  step once per cmd_vel of the program (true), or free-running
+  _rate:=R               free-running: R times real time, 0 as fast as possible (1)
+  _time:=S               simulated seconds, then the report is written and the node exits (0: none)
+  _guide:=off|on|hold    the guided operator (docs/simulator.md); _guide_weave, _guide_turn_every
+  _world:=FILE           a world file (CES_WORLD, else the built-in corridor)
+  _people, _dispatcher   true|false (true)
+  _report:=FILE, _trace:=FILE   the simulator's own report and trace
+  _min_subscribers:=N, _start_delay:=S   free-running: wait for a recorder, then S wall seconds
+  _start_time:=S         ROS time of simulated time 0 (1)
+  _keep_params:=true     use private parameters already on the master (a launch file's); by
+                         default a parameter this command line does not set is deleted from the
+                         master first, so that a run depends only on its command line
+)";
+
+// `_name:=value` arguments of the command line (what ros::init sets on the master).
+std::vector<std::string> command_line_params(int argc, char** argv) {
+  std::vector<std::string> given;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto p = a.find(":=");
+    if (p != std::string::npos && a.size() > 1 && a[0] == '_' && a[1] != '_')
+      given.push_back(a.substr(1, p - 1));
+  }
+  return given;
+}
+
+// rosrun's `_name:=value` stays on the master after the node ends: the next run of a node of
+// the same name would read it. Unless the command line says _keep_params:=true, each private
+// parameter it does not set is deleted first, and the deletion is said.
+void reset_leftover_params(ros::NodeHandle& pnh, const std::vector<std::string>& given) {
+  auto on_line = [&](const char* n) {
+    return std::find(given.begin(), given.end(), n) != given.end();
+  };
+  if (on_line("keep_params")) {
+    bool keep = false;
+    pnh.getParam("keep_params", keep);
+    if (keep) return;
+  }
+  std::string removed;
+  for (const char* n : param_names)
+    if (!on_line(n) && pnh.hasParam(n)) {
+      pnh.deleteParam(n);
+      removed += fmt::format("{}{}", removed.empty() ? "" : ", ", n);
+    }
+  if (!removed.empty())
+    std::fprintf(stderr,
+                 "ces_sim_node: deleted the private parameters left on the master by an earlier "
+                 "run and not set on this command line: %s (_keep_params:=true keeps them)\n",
+                 removed.c_str());
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+  const std::vector<std::string> given = command_line_params(argc, argv);
   ros::init(argc, argv, "ces_sim_node");
   std::signal(SIGTERM, on_terminate);
   try {
     ros::NodeHandle pnh("~");
+    reset_leftover_params(pnh, given);
     const node_params p = read_params(pnh);
     sim_node node(p);
     return node.run();
