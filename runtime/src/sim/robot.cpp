@@ -300,9 +300,15 @@ std::string finish_run() {
     r->finish();
     if (simulator* s = current_simulator()) text = s->report_json();
     set_robot(nullptr);
-  } else if (!default_sim_options().report_path.empty()) {
-    text = empty_report_json();
-    write_file_atomically(default_sim_options().report_path, text);
+  } else {
+    // No robot was made (none used, or it could not be: no ROS master): the report says so,
+    // and the trace, when asked for, is written too, with no line (no cycle ran).
+    if (!default_sim_options().report_path.empty()) {
+      text = empty_report_json();
+      write_file_atomically(default_sim_options().report_path, text);
+    }
+    if (!default_sim_options().trace_path.empty())
+      write_file_atomically(default_sim_options().trace_path, "");
   }
   return text;
 }
