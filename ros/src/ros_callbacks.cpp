@@ -140,7 +140,9 @@ void ros_robot::on_report(const rosmsg::ptr<rosmsg::String>& m) {
                                      e["truth"][2].get<double>()};
   }
   reports_.push_back({stamp, std::move(j["report"])});
-  if (reports_.size() > 8) reports_.pop_front();
+  // Enough for the cycles of a button wait (a person presses 2-8 s after a honk): the report
+  // of the instant the run ends at is among them (matching_report).
+  if (reports_.size() > 64) reports_.pop_front();
 }
 
 std::optional<rosconv::planar_pose> ros_robot::truth_now() {

@@ -457,10 +457,10 @@ void ros_robot::finish() {
   const double wall = seconds_since(wall_start_);
   if (ros::ok()) {
     stop_robot();
-    // The simulator's report for the last scan the program read, when a simulator sends one.
+    // The simulator's report of the instant the run ended at, when a simulator sends one.
     const auto start = steady::now();
     if (report_sub_.getNumPublishers() > 0 || !reports_.empty())
-      while (!matching_report() && seconds_since(start) < 2.0 && ros::ok())
+      while (!matching_report(true) && seconds_since(start) < 2.0 && ros::ok())
         queue_.callAvailable(ros::WallDuration(0.01));
   }
   close_trace();

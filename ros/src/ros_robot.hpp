@@ -169,7 +169,13 @@ private:
   // Delivers the queued scan at `index` (and drops the ones before it), or without an index the
   // newest received.
   void deliver_scan(std::optional<std::size_t> index);
-  const nlohmann::json* matching_report();
+  // The instant the run ended at: the time limit when it ended the run (in one process the
+  // simulator runs to it, also inside a wait for the button), else the program's time.
+  ros::Time end_instant() const;
+  // The simulator's report of end_instant(), or the newest before it (a limit between two
+  // scans: the simulator's state of the scan before it); with `exact`, nothing while a report
+  // of the instant may still come.
+  const nlohmann::json* matching_report(bool exact = false);
   void open_trace();
   void close_line();
   void close_trace();

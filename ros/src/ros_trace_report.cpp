@@ -48,10 +48,25 @@ void ros_robot::deliver_scan(std::optional<std::size_t> index) {
   line_open_ = true;
 }
 
-const nlohmann::json* ros_robot::matching_report() {
+ros::Time ros_robot::end_instant() const {
+  if (is_time_up_ && !ended_by_timeout_ && opt_.time_limit > 0 && have_t0_)
+    return t0_ + ros::Duration(opt_.time_limit);
+  return program_time_;
+}
+
+const nlohmann::json* ros_robot::matching_report(bool exact) {
   queue_.callAvailable(ros::WallDuration(0));
+  if (scans_read_ == 0) return nullptr;
+  // Stamps are the simulator's times through ros::Time's nanoseconds: within 1 us is the same
+  // instant.
+  const ros::Time end = end_instant() + ros::Duration(1e-6);
+  // A report after the instant says that none of it is still on its way (one topic, in order).
+  const bool later = !reports_.empty() && reports_.back().stamp > end;
   for (auto it = reports_.rbegin(); it != reports_.rend(); ++it)
-    if (scans_read_ > 0 && it->stamp == now_stamp_) return &it->report;
+    if (it->stamp <= end) {
+      if (exact && !later && (end - it->stamp).toSec() > 2e-6) return nullptr;
+      return &it->report;
+    }
   return nullptr;
 }
 
