@@ -29,6 +29,9 @@ ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_HOME=$out/ros_home \
 expect_log no_master "no ROS master at http://127.0.0.1:$port"
 (( SECONDS - start < 20 )) || fail "no_master took $((SECONDS - start)) s"
 expect_written no_master.weights.json no_master.report.json
+# No cycle ran: the trace is there, with no line.
+[[ -f $out/no_master.trace && ! -s $out/no_master.trace ]] || fail "the no-master run's trace was not written (empty)"
+expect_log no_master "or point ROS_MASTER_URI at the robot's master"
 echo "no master: refused after $((SECONDS - start)) s: $(grep -o 'error: .*' "$out/no_master.log" | cut -c1-100)"
 
 ros_start_master "$out"
