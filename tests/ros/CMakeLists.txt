@@ -26,6 +26,15 @@ if(NOT TARGET ces_ros OR NOT TARGET ces_sim_node OR NOT TARGET ces_spin OR NOT C
   return()
 endif()
 
+# The ROS workflow's own commands have --help (no master needed).
+add_test(NAME "ros: ces_sim_node --help lists its parameters" COMMAND $<TARGET_FILE:ces_sim_node> --help)
+set_tests_properties("ros: ces_sim_node --help lists its parameters" PROPERTIES
+  PASS_REGULAR_EXPRESSION "usage: ces_sim_node.*_seed.*_lockstep.*_time.*_keep_params" TIMEOUT 20)
+add_test(NAME "ros: ces-bag-train --help gives its usage"
+         COMMAND bash ${PROJECT_SOURCE_DIR}/ros/ces-bag-train --help)
+set_tests_properties("ros: ces-bag-train --help gives its usage" PROPERTIES
+  PASS_REGULAR_EXPRESSION "usage: ces-bag-train \\[--rate R\\] BAG -- PROGRAM.*--help" TIMEOUT 20)
+
 add_executable(ces_ros_fault_robot fault_robot.cpp)
 target_include_directories(ces_ros_fault_robot PRIVATE ${PROJECT_SOURCE_DIR}/ros/src
                            $<TARGET_PROPERTY:ces_runtime,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -11,7 +11,7 @@ ros_start_master "$out"
 compare() { # NAME PROGRAM SEED COLLISIONS(none|some)
   local name=$1 program=$2 seed=$3 expect=$4
   "$program" --time "$seconds" --seed "$seed" --report "$out/$name.sim.json" >/dev/null
-  ros_bg "$out/$name.node.log" "$node" "__name:=sim_$name" "_seed:=$seed"
+  ros_bg "$out/$name.node.log" "$node" "_seed:=$seed" # as docs/ros.md starts it
   local node_pid=$ros_last_pid
   ros_wait_topic /sonar
   local start=$SECONDS
