@@ -427,15 +427,18 @@ TEST_CASE("interface: an exception from the program still writes the report, the
   CHECK_FALSE(ces::has_robot());
 }
 
-TEST_CASE("interface: finish_run without a robot writes an empty run's report") {
-  const std::string report = temp_path("empty_report.json");
+TEST_CASE("interface: finish_run without a robot writes an empty run's report and trace") {
+  const std::string report = temp_path("empty_report.json"), trace = temp_path("empty_trace.jsonl");
+  std::ofstream(trace) << "the previous run's trace\n";
   ces::set_robot(nullptr);
   ces::default_sim_options().report_path = report;
+  ces::default_sim_options().trace_path = trace;
   ces::finish_run();
   ces::default_sim_options() = {};
   const auto j = nlohmann::json::parse(read_text(report));
   CHECK(j["sim_seconds"].get<double>() == 0);
   CHECK(j["collisions"].get<long>() == 0);
+  CHECK(read_text(trace).empty()); // no cycle ran (no ROS master, say)
 }
 
 TEST_CASE("interface: a hold-guided run keeps the robot at home while the dispatcher asks") {

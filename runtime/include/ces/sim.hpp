@@ -266,7 +266,8 @@ simulator* current_simulator();
 
 // Finishes the current robot (the simulator writes --report and --trace, atomically) and drops
 // it. Without a robot, writes a report of an empty run when default_sim_options().report_path
-// is set. Safe to call more than once. Returns the report's JSON text ("" for a non-simulator).
+// is set, and an empty trace (no cycle ran) when its trace_path is. Safe to call more than once.
+// Returns the report's JSON text ("" for a non-simulator).
 std::string finish_run();
 
 // Runs a robot program: f() until it returns or the simulated time is used up (ces::time_up
