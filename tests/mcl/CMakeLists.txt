@@ -37,3 +37,14 @@ foreach(case truncated_gzip short_line missing_image negative_resolution)
 endforeach()
 set_tests_properties("mcl: tracking a real log (intel, first 150 scans)"
                      "mcl: global localization converges on a real log" PROPERTIES COST 30)
+
+# The peer beside ces-mcl (scripts/mcl-compare.sh): both filters on the short log, the same
+# options, compare.json with both reports; MRPT configured as docs/localization.md says tracks it.
+if(TARGET ces_mrpt_mcl)
+  add_test(NAME "mcl: ces-mcl and the MRPT peer side by side on a real log"
+           COMMAND ${CMAKE_COMMAND} -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/mcl-compare.sh
+                   -DCES_MCL=$<TARGET_FILE:ces_mcl> -DMRPT_MCL=$<TARGET_FILE:ces_mrpt_mcl>
+                   -DLOG=${_log} -DOUT=${_out}/compare -P ${CMAKE_CURRENT_SOURCE_DIR}/compare.cmake)
+  set_tests_properties("mcl: ces-mcl and the MRPT peer side by side on a real log" PROPERTIES
+                       COST 30)
+endif()

@@ -1,0 +1,27 @@
+# scripts/mcl-compare.sh on one log: both reports in compare.json, both filters tracking.
+#   cmake -DSCRIPT=mcl-compare.sh -DCES_MCL=... -DMRPT_MCL=... -DLOG=... -DOUT=dir -P compare.cmake
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${CMAKE_COMMAND} -E env CES_MCL=${CES_MCL} MRPT_MCL=${MRPT_MCL}
+                        bash ${SCRIPT} ${LOG} ${OUT} --mode tracking --seed 2
+                RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "mcl-compare.sh exited with ${status}: ${out}${err}")
+endif()
+message(STATUS "${out}")
+file(READ ${OUT}/compare.json both)
+foreach(filter ces mrpt)
+  string(JSON name GET "${both}" ${filter} filter)
+  string(JSON rmse GET "${both}" ${filter} position_rmse_m)
+  string(JSON maxe GET "${both}" ${filter} max_error_m)
+  if(NOT name STREQUAL filter)
+    message(FATAL_ERROR "compare.json's ${filter} report says filter '${name}'")
+  endif()
+  if(rmse GREATER 0.15 OR maxe GREATER 1.0)
+    message(FATAL_ERROR "${filter} did not track the log: RMSE ${rmse} m, max ${maxe} m")
+  endif()
+endforeach()
+string(JSON a GET "${both}" ces odom_noise)
+string(JSON b GET "${both}" mrpt odom_noise)
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "the two filters were given different odometry noise: ${a} and ${b}")
+endif()
