@@ -3,10 +3,12 @@
 # on every log of data/radish in every mode, then OUT/table.md (the table), OUT/summary.json (every
 # pair of reports) and the issue's bars checked per row.
 #   scripts/mcl-table.sh OUT [--seed S] [--logs "intel csail ..."] [--modes "tracking global kidnapped"]
-#                           [-- more ces-mcl options]
+#                           [--ces-only] [-- more ces-mcl options]
+# --ces-only runs ces-mcl alone (a check on other seeds: the issue's own bars, no peer bars).
+# A cell whose report exists is kept (a rerun resumes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage() { sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 out=$1; shift
@@ -14,11 +16,13 @@ seed=1
 logs="intel csail freiburg-079 freiburg-101 seattle"
 modes="tracking global kidnapped"
 extra=()
+ces_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --seed) seed=$2; shift 2 ;;
     --logs) logs=$2; shift 2 ;;
     --modes) modes=$2; shift 2 ;;
+    --ces-only) ces_only=1; shift ;;
     --) shift; extra=("$@"); break ;;
     -h|--help) usage; exit 0 ;;
     *) echo "mcl-table: unknown option $1" >&2; usage >&2; exit 2 ;;
@@ -30,6 +34,14 @@ for mode in $modes; do
     dir="$out/$log-$mode"
     if [ -f "$dir/compare.json" ]; then echo "== $log $mode: done before, kept"; continue; fi
     echo "== $log $mode (seed $seed)"
+    if [ $ces_only = 1 ]; then
+      "${CES_MCL:-${CES_BUILD:-build}/examples/ces-mcl}" --log "data/radish/$log-corrected.log.gz" \
+        --mode "$mode" --seed "$seed" "${extra[@]}" --out "$dir/ces" > "$out/$log-$mode.log" 2>&1 &&
+        /usr/bin/python3 -c 'import json,sys; json.dump({"ces": json.load(open(sys.argv[1]))}, open(sys.argv[2], "w"), indent=2)' \
+          "$dir/ces/report.json" "$dir/compare.json" || echo "mcl-table: $log $mode failed, see $out/$log-$mode.log" >&2
+      tail -n 1 "$out/$log-$mode.log"
+      continue
+    fi
     bash scripts/mcl-compare.sh "data/radish/$log-corrected.log.gz" "$dir" --mode "$mode" \
       --seed "$seed" "${extra[@]}" > "$out/$log-$mode.log" 2>&1 || {
         echo "mcl-table: $log $mode failed, see $out/$log-$mode.log" >&2; continue; }
@@ -48,14 +60,14 @@ for mode in modes:
         if not os.path.exists(p):
             rows.append(f"| {log} | {mode} | (failed) | | | | | | |"); misses.append(f"{log} {mode}: no result"); continue
         c = json.load(open(p)); summary[f"{log}-{mode}"] = c
-        for name in ("ces", "mrpt"):
+        for name in [n for n in ("ces", "mrpt") if n in c]:
             r = c[name]
             rows.append("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
                 log, mode, name, r["particles"], f(r["position_rmse_m"], "{:.3f}"),
                 f(r["max_error_m"], "{:.2f}"), f(100 * r["lost_fraction"], "{:.1f}"),
                 f(r.get("converged_at_fraction"), "{:.2f}"), f(r.get("recovered_after_s"), "{:.1f}"),
                 f(r["updates_per_s"], "{:.0f}")))
-        ces, mrpt = c["ces"], c["mrpt"]
+        ces, mrpt = c["ces"], c.get("mrpt")
         if mode == "tracking" and (ces["position_rmse_m"] > 0.15 or ces["max_error_m"] > 1.0):
             misses.append(f"{log} {mode}: ces RMSE {ces['position_rmse_m']:.3f} m, max {ces['max_error_m']:.2f} m")
         if mode != "tracking":
@@ -64,6 +76,7 @@ for mode in modes:
             if ces["lost_fraction"] > 0.05: misses.append(f"{log} {mode}: ces lost {ces['lost_fraction']:.3f}")
         if mode == "kidnapped" and ces.get("recovered_after_s") is None:
             misses.append(f"{log} {mode}: ces did not recover")
+        if mrpt is None: continue
         if ces["position_rmse_m"] > mrpt["position_rmse_m"] + 0.02: misses.append(f"{log} {mode}: RMSE above MRPT's + 2 cm")
         if ces["lost_fraction"] > mrpt["lost_fraction"]: misses.append(f"{log} {mode}: lost share above MRPT's")
         if ces["updates_per_s"] < mrpt["updates_per_s"]: misses.append(f"{log} {mode}: slower than MRPT")

@@ -73,7 +73,7 @@ struct run_options {
   std::string log, map, mode = "tracking", odom_noise, out = "out/mcl-mrpt";
   // The filter's motion model's alphas when they differ from the plan's (this harness only).
   std::string filter_noise;
-  long long particles = 0; // 0: as ces-mcl, 2000 tracking, 20000 otherwise
+  long long particles = 0; // 0: as ces-mcl, ces::default_particles(mode)
   std::uint64_t seed = 1;
 };
 
@@ -256,8 +256,7 @@ int run(const run_options& opt) {
   const bool known_start = plan.mode == ces::mcl_mode::tracking;
   if (opt.particles < 0) throw ces::error("--particles must be at least 1");
   const std::size_t particles = opt.particles > 0 ? static_cast<std::size_t>(opt.particles)
-                                : known_start     ? 2000
-                                                  : 20000;
+                                                  : ces::default_particles(plan.mode);
 
   const frame_shift shift{map.origin.x, map.origin.y};
   COccupancyGridMap2D::Ptr grid = make_mrpt_map(map, field.params());

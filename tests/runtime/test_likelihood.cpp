@@ -41,7 +41,7 @@ TEST_CASE("the log-domain form gives the same posterior as the likelihood form")
   }
 }
 
-TEST_CASE("atoms of likelihood 0 leave an exact posterior; all 0 is an error") {
+TEST_CASE("atoms of likelihood 0 leave an exact posterior, and all 0 is an error") {
   const prob<int> x = {{1, 0.5}, {2, 0.25}, {3, 0.25}};
   const prob<int> z = multiply(x, [](int v) { return v == 2 ? 0.0 : 1.0; });
   REQUIRE(z.size() == 2);

@@ -11,7 +11,7 @@
 
 using namespace ces;
 
-TEST_CASE("wrap_angle maps into (-pi, pi]") {
+TEST_CASE("wrap_angle maps an angle into the half-open interval from -pi to pi") {
   CHECK(wrap_angle(0.5) == 0.5);
   CHECK(wrap_angle(std::numbers::pi) == std::numbers::pi);
   CHECK(wrap_angle(-std::numbers::pi) == Approx(std::numbers::pi));
@@ -40,7 +40,7 @@ TEST_CASE("motion_between and apply_motion invert each other") {
   CHECK(std::abs(wrap_angle(back.theta - to.theta)) < 1e-12);
 }
 
-TEST_CASE("without noise the motion model moves every pose exactly; exact stays exact") {
+TEST_CASE("without noise the motion model moves every pose exactly, and exact stays exact") {
   const prob<pose2d> p =
       prob<pose2d>::from_atoms({{0, 0, 0}, {1, 1, std::numbers::pi / 2}}, {0.3, 0.7});
   const prob<pose2d> q = sample_motion_model_odometry(p, {0, 0, 0}, {1, 0, 0}, {0, 0, 0, 0});

@@ -38,6 +38,14 @@ using odometry_alphas = std::array<double, 4>;
 inline constexpr odometry_alphas default_odometry_alphas{0.02, 0.01, 0.02, 0.01};
 odometry_alphas parse_odometry_alphas(std::string_view text); // "A1,A2,A3,A4", each >= 0
 
+// The particle counts of ces-mcl and its peers when --particles is not given: a known start
+// needs few; a start anywhere on the map needs enough to have some near the robot at once.
+inline constexpr std::size_t default_tracking_particles = 2000;
+inline constexpr std::size_t default_global_particles = 20000;
+inline std::size_t default_particles(mcl_mode mode) {
+  return mode == mcl_mode::tracking ? default_tracking_particles : default_global_particles;
+}
+
 // One filter update: the scan of the log to use and the odometry pose reported with it.
 struct mcl_step {
   std::size_t scan = 0;   // index into carmen_log::scans
