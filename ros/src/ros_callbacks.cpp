@@ -155,8 +155,9 @@ std::optional<rosconv::planar_pose> ros_robot::truth_now() {
     auto ready = [&] {
       const exact_instant* x = exact_at(program_time_);
       return x && x->truth &&
-             std::any_of(truths_.begin(), truths_.end(),
-                         [&](const stamped_pose& p) { return p.stamp == program_time_; });
+             std::any_of(truths_.begin(), truths_.end(), [&](const stamped_pose& p) {
+               return p.stamp.toNSec() == program_time_.toNSec();
+             });
     };
     wait(ready, "ground-truth pose", topic(truth_sub_), false, [&] {
       return fmt::format("no ground truth and simulator's report stamped {:.3f} (the program's "

@@ -275,7 +275,8 @@ void ros_robot::horn() {
 bool ros_robot::cycle_settled() const {
   if (reports_.empty() && report_sub_.getNumPublishers() == 0) return true;
   for (auto it = reports_.rbegin(); it != reports_.rend(); ++it)
-    if (it->stamp == scan_stamp_) {
+    if (it->stamp.toNSec() ==
+        scan_stamp_.toNSec()) { // (TimeBase::operator== is ambiguous under C++20)
       const nlohmann::json& r = it->report;
       return !r.contains("button_presses") || !r["button_presses"].is_number() ||
              presses_ >= r["button_presses"].get<long>();

@@ -89,7 +89,8 @@ void ros_robot::close_line() {
   j["cmd"] = {cmd_v_ * 100, cmd_w_};
   bool have_pose = false;
   for (auto it = truths_.rbegin(); it != truths_.rend() && !have_pose; ++it)
-    if (it->stamp == now_stamp_) {
+    if (it->stamp.toNSec() ==
+        now_stamp_.toNSec()) { // (TimeBase::operator== is ambiguous under C++20)
       j["pose"] = {it->pose.x * 100, it->pose.y * 100, rosconv::wrap_2pi(it->pose.theta)};
       have_pose = true;
     }
