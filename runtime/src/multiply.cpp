@@ -123,7 +123,7 @@ prob<double> grid_product(const prob<double>& x, const prob<double>& y,
 }
 
 // The score of a kernel density estimate of `of` at each of `points`: the responsibility-
-// weighted scores of its samples (../shared/spec/learning-notes.md, multiply). k: of's estimate
+// weighted scores of its samples (docs/learning.md). k: of's estimate
 // when the caller has built it already.
 scores_ptr kde_scores(const prob<double>& of, const std::vector<double>& points,
                       const kde1d* k = nullptr) {

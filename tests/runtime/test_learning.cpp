@@ -399,7 +399,7 @@ TEST_CASE("prob<vector<double>> outputs: independent histograms, gradient throug
   };
   // The two elements are drawn independently, so the joint event is not stratified. Tolerance:
   // 5 standard errors of the mean over repetitions (the estimator's measured spread,
-  // ../shared/spec/learning-notes.md) plus 0.5% of the largest gradient entry for the O(1/N) bias
+  // docs/learning.md) plus 0.5% of the largest gradient entry for the O(1/N) bias
   // of the self-normalised estimate; at least 95% of the parameters must meet it.
   const int reps = 8;
   std::vector<std::vector<double>> runs;

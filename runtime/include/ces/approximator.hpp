@@ -6,7 +6,7 @@
 // histogram or a categorical). Training never needs the Jacobian itself, only
 // vector-Jacobian products J(in)^T v, which a network computes by one backward pass: gradients
 // are kept factored as "coefficients on the raw outputs at a recorded input" until a train()
-// call combines them (../shared/spec/learning-notes.md, "Loops and cost"). Parameters are one flat
+// call combines them (docs/learning.md, "Factored"). Parameters are one flat
 // vector so that optimisers and weight files treat every kind alike. No Eigen here: kinds are
 // compiled.
 #pragma once

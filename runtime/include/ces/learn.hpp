@@ -4,7 +4,7 @@
 // ---------------
 // A value carries, per sample (or exact atom) i, its *score*: the gradient of the log
 // probability of the random choices that put sample i where it is, with respect to the
-// parameters of every approximator that influenced it (../shared/spec/learning-notes.md). Scores
+// parameters of every approximator that influenced it (docs/learning.md). Scores
 // pass through code that is not differentiable — branches, integer maths — which is the paper's
 // §3.3 point.
 //

@@ -9,7 +9,7 @@
 // It behaves as a double (implicit conversion both ways); arithmetic and the <cmath> functions
 // on it are forward-mode differentiation. Its gradient is factored like a value's scores
 // (learn.hpp): d value / d theta = sum over entries of J(record input row)^T coeff.
-// The expectation's gradient is sum_i w_i (v_i - mean) s_i (../shared/spec/learning-notes.md).
+// The expectation's gradient is sum_i w_i (v_i - mean) s_i (docs/learning.md).
 // train(target): loss (v - t)^2 / 2, one optimiser step for every approximator that
 // influenced the value; outside training mode the error v - t is recorded under the label.
 #pragma once
