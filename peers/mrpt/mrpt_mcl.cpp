@@ -2,7 +2,8 @@
 // same plan, map and scoring as ces-mcl (examples/mcl.ces), so that the two filters are compared
 // on equal inputs. Command line as ces-mcl: --log --map --mode --particles --odom-noise --seed
 // --out; writes OUT/report.json (filter "mrpt"), OUT/trajectory.csv and OUT/mcl.png through
-// ces::write_mcl_outputs. docs/localization-peer.md gives the configuration and why.
+// ces::write_mcl_outputs. docs/localization.md ("The peer: MRPT 2.5") gives the configuration and
+// why.
 //
 // Design:
 // - Inputs: the log (read_carmen_log), the map (read_map, or map_from_log like ces-mcl) and the
@@ -327,7 +328,7 @@ int run(const run_options& opt) {
   std::vector<ces::pose2d> final_particles;
   final_particles.reserve(pdf.m_particles.size());
   for (const auto& p : pdf.m_particles) final_particles.push_back(shift.to_ces(p.d));
-  ces::write_mcl_outputs(opt.out, log, plan, map, scorer, report, final_particles);
+  ces::write_mcl_outputs(opt.out, plan, map, scorer, report, final_particles);
   std::printf("%s: %zu scans, position RMSE %.3f m, max %.3f m, lost %.1f%%, %.0f updates/s "
               "(mrpt, %zu particles)\n",
               report.log.c_str(), report.scans, report.position_rmse_m, report.max_error_m,
@@ -352,7 +353,7 @@ int main(int argc, char** argv) {
   const ces::odometry_alphas& a = ces::default_odometry_alphas;
   opt.odom_noise = fmt::format("{},{},{},{}", a[0], a[1], a[2], a[3]);
   CLI::App app{"MRPT 2.5's CMonteCarloLocalization2D on a laser log, with the plan, map and "
-               "scoring of ces-mcl (docs/localization-peer.md)",
+               "scoring of ces-mcl (docs/localization.md)",
                "ces_mrpt_mcl"};
   app.add_option("--log", opt.log, "the CARMEN laser log (gzip or plain)")->required();
   app.add_option("--map", opt.map, "map_server YAML of the map (default: built from the log)");

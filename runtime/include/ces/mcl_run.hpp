@@ -123,8 +123,8 @@ private:
 
 // Writes DIR/report.json, DIR/trajectory.csv and DIR/mcl.png (the map, the reference and
 // estimated paths, the final particles), each atomically; creates DIR.
-void write_mcl_outputs(const std::string& dir, const carmen_log& log, const mcl_plan& plan,
-                       const occupancy_grid& map, const mcl_scorer& scorer,
-                       const mcl_report& report, const std::vector<pose2d>& final_particles);
+void write_mcl_outputs(const std::string& dir, const mcl_plan& plan, const occupancy_grid& map,
+                       const mcl_scorer& scorer, const mcl_report& report,
+                       const std::vector<pose2d>& final_particles);
 
 } // namespace ces

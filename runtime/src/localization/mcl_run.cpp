@@ -393,10 +393,9 @@ private:
 
 } // namespace
 
-void write_mcl_outputs(const std::string& dir, const carmen_log& log, const mcl_plan& plan,
-                       const occupancy_grid& map, const mcl_scorer& scorer,
-                       const mcl_report& report, const std::vector<pose2d>& final_particles) {
-  (void)log;
+void write_mcl_outputs(const std::string& dir, const mcl_plan& plan, const occupancy_grid& map,
+                       const mcl_scorer& scorer, const mcl_report& report,
+                       const std::vector<pose2d>& final_particles) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
