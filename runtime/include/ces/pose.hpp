@@ -43,12 +43,11 @@ struct odometry_motion {
 };
 // Exact: apply_motion(from, motion_between(from, to)) is `to` (to rounding).
 odometry_motion motion_between(const pose2d& from, const pose2d& to);
-// The magnitudes the motion model's noise is computed from: |rot1| and |rot2| taken from the
-// nearer of forward and backward, and no first rotation for a motion shorter than 1 cm.
-struct odometry_noise_terms {
-  double rot1 = 0.0, trans = 0.0, rot2 = 0.0;
-};
-odometry_noise_terms noise_terms(const odometry_motion& m);
+// The standard deviations of the motion model's noise on rot1, trans and rot2 for the motion m
+// (the header's model: |rot1| and |rot2| taken from the nearer of forward and backward, no
+// first-rotation part for a motion shorter than 1 cm). The one place the model's noise is
+// computed: the motion model's draws and the noisy odometry of a localization run's plan.
+odometry_motion motion_noise_sd(const odometry_motion& m, const std::array<double, 4>& alpha);
 // The pose reached from `p` by the motion.
 pose2d apply_motion(const pose2d& p, const odometry_motion& m);
 

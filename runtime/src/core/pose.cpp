@@ -63,14 +63,17 @@ odometry_motion motion_between(const pose2d& from, const pose2d& to) {
   return m;
 }
 
-odometry_noise_terms noise_terms(const odometry_motion& m) {
+odometry_motion motion_noise_sd(const odometry_motion& m, const std::array<double, 4>& alpha) {
   // Shorter than 1 cm the direction of travel is noise: its first rotation carries no noise.
   // A backward motion counts the noise of the forward motion it mirrors (amcl's rule).
   const double r1 =
       m.trans < 0.01 ? 0.0
                      : std::min(std::abs(m.rot1), std::abs(wrap_angle(m.rot1 - std::numbers::pi)));
   const double r2 = std::min(std::abs(m.rot2), std::abs(wrap_angle(m.rot2 - std::numbers::pi)));
-  return {r1, m.trans, r2};
+  const double t2 = m.trans * m.trans;
+  return {std::sqrt(alpha[0] * r1 * r1 + alpha[1] * t2),
+          std::sqrt(alpha[2] * t2 + alpha[3] * (r1 * r1 + r2 * r2)),
+          std::sqrt(alpha[0] * r2 * r2 + alpha[1] * t2)};
 }
 
 pose2d apply_motion(const pose2d& p, const odometry_motion& m) {
@@ -85,11 +88,8 @@ prob<pose2d> sample_motion_model_odometry(const prob<pose2d>& x, const pose2d& f
       throw error(fmt::format("sample_motion_model_odometry: alpha{} = {} must be finite and >= 0",
                               k + 1, alpha[k]));
   const odometry_motion m = motion_between(from, to);
-  const odometry_noise_terms q = noise_terms(m);
-  const double t2 = q.trans * q.trans;
-  const double sd_rot1 = std::sqrt(alpha[0] * q.rot1 * q.rot1 + alpha[1] * t2);
-  const double sd_trans = std::sqrt(alpha[2] * t2 + alpha[3] * (q.rot1 * q.rot1 + q.rot2 * q.rot2));
-  const double sd_rot2 = std::sqrt(alpha[0] * q.rot2 * q.rot2 + alpha[1] * t2);
+  const odometry_motion sd = motion_noise_sd(m, alpha);
+  const double sd_rot1 = sd.rot1, sd_trans = sd.trans, sd_rot2 = sd.rot2;
   if (sd_rot1 == 0.0 && sd_trans == 0.0 && sd_rot2 == 0.0) {
     // No noise: the motion applied to every value; exact stays exact.
     std::vector<pose2d> v(x.values());

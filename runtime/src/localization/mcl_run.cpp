@@ -59,12 +59,11 @@ private:
 odometry_motion noisy_motion(const pose2d& from, const pose2d& to, const odometry_alphas& a,
                              plan_random& rng) {
   odometry_motion m = motion_between(from, to);
-  const odometry_noise_terms q = noise_terms(m);
-  const double r1 = q.rot1, r2 = q.rot2, t2 = q.trans * q.trans;
+  const odometry_motion sd = motion_noise_sd(m, a);
   const double z1 = rng.normal(), z2 = rng.normal(), z3 = rng.normal();
-  m.rot1 += std::sqrt(a[0] * r1 * r1 + a[1] * t2) * z1;
-  m.trans += std::sqrt(a[2] * t2 + a[3] * (r1 * r1 + r2 * r2)) * z2;
-  m.rot2 += std::sqrt(a[0] * r2 * r2 + a[1] * t2) * z3;
+  m.rot1 += sd.rot1 * z1;
+  m.trans += sd.trans * z2;
+  m.rot2 += sd.rot2 * z3;
   return m;
 }
 
