@@ -55,7 +55,7 @@ target_compile_definitions(cesc_lib PRIVATE
 add_executable(cesc tools/cesc.cpp $<TARGET_OBJECTS:ces_atomic_file>)
 add_executable(ces::cesc ALIAS cesc)
 target_link_libraries(cesc PRIVATE cesc_lib CLI11::CLI11)
-# The output file is written with the runtime's atomic-write helper (runtime/src/atomic_file.hpp).
+# The output file is written with the runtime's atomic-write helper (ces/atomic_file.hpp).
 target_include_directories(cesc PRIVATE $<TARGET_PROPERTY:ces_atomic_file,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_options(cesc PRIVATE -Wall -Wextra)
 # The installed cesc finds libclang-cpp and libLLVM where it was linked against them.

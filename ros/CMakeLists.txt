@@ -51,7 +51,7 @@ target_link_options(ces_ros PRIVATE -Wl,--no-undefined)
 target_compile_options(ces_ros PRIVATE -Wall -Wextra)
 
 # Where the runtime's loader finds this library in the build tree (ces/ros.hpp).
-set_property(SOURCE ${PROJECT_SOURCE_DIR}/runtime/src/ros_loader.cpp TARGET_DIRECTORY ces_runtime
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/runtime/src/shell/ros_loader.cpp TARGET_DIRECTORY ces_runtime
              APPEND PROPERTY COMPILE_DEFINITIONS "CES_ROS_PLUGIN_BUILT=\"$<TARGET_FILE:ces_ros>\"")
 
 add_executable(ces_sim_node src/sim_node.cpp)

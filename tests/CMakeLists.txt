@@ -96,11 +96,11 @@ add_test(NAME "package: consumer builds and runs"
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 
 # Tests of runtime parts that live in their own folders.
-foreach(part sim learn peer datasets)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
-    add_subdirectory(${part})
-  endif()
-endforeach()
+add_subdirectory(layers)   # includes point down the runtime's layers
+add_subdirectory(sim)      # the robot layer and the corridor simulator
+add_subdirectory(learn)    # approximators, training, weight files
+add_subdirectory(peer)     # the MRPT particle filter side by side (when the peers are built)
+add_subdirectory(datasets) # labelled CSV files, predictions
 
 add_subdirectory(localization) # ces::localization: logs, maps, the likelihood field
 
@@ -119,7 +119,7 @@ add_subdirectory(mcl)
 add_subdirectory(sweep)
 
 # cesc's golden-file translation tests (tests/translate, owned by the compiler).
-if(TARGET cesc AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/translate/CMakeLists.txt")
+if(TARGET cesc)
   add_subdirectory(translate)
 endif()
 add_subdirectory(compiler)  # cesc lexer unit tests (they return early without cesc)

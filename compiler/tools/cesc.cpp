@@ -7,7 +7,7 @@
 // it is either complete or absent.
 #include <cesc/cesc.hpp>
 
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 #include <ces/error.hpp>
 
 #include <CLI/CLI.hpp>

@@ -19,7 +19,7 @@
 // and the report).
 #pragma once
 
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 #include "convert.hpp"
 
 #include <ces/error.hpp>

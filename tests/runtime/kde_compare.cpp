@@ -8,7 +8,7 @@
 //   build/tests/ces_kde_compare compare old.bin
 #include <ces/ces.hpp>
 
-#include "density.hpp"
+#include "core/density.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -5,8 +5,8 @@
 // from it in program order, so the same seed and the same program give bit-identical results.
 // Without a seed the engine starts from a fixed default (1): runs are reproducible by default,
 // which is what debugging a probabilistic robot program needs. The engine is counter-based
-// (runtime/src/random.hpp): the bulk draws of a distribution's N samples are computed on several
-// threads with the same bits as on one.
+// (runtime/src/kernels/random.hpp): the bulk draws of a distribution's N samples are computed on
+// several threads with the same bits as on one.
 #pragma once
 
 #include <cstddef>
@@ -47,6 +47,11 @@ runtime_config& config();
 void seed(std::uint64_t s);
 // The seed the engine was last started from.
 std::uint64_t current_seed();
+
+// Training mode (spec §5): .train() updates the approximators and a robot may be guided. Set by
+// the program wrapper's --train (ces/program.hpp) or by set_training(); off by default.
+bool training();
+void set_training(bool on);
 
 namespace detail {
 // Validated sample count (throws ces::error when config().samples is 0 or too large).

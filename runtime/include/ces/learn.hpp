@@ -31,7 +31,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ces {
@@ -124,10 +126,17 @@ inline bool unknown_truth(double target) {
 
 bool want_scores(); // training mode on: operations should carry scores
 
-// Hands a trained value and its target to the robot's report (ces::record_train, robot.hpp):
-// values and weights (empty: equal) of the value's atoms or samples, in both modes.
+// Hands a trained value and its target to the train observer (the robot layer's
+// ces::record_train while a robot is installed; nobody otherwise): values and weights (empty:
+// equal) of the value's atoms or samples, in both modes.
 void report_train(const std::vector<double>& values, const std::vector<double>& weights,
                   double target, const char* label);
+
+// Who hears report_train. The robot layer installs itself with its robot (ces::set_robot):
+// learning sits below the robot and does not include it. nullptr: nobody.
+using train_observer = void (*)(std::span<const double> values, std::span<const double> weights,
+                                double target, std::string_view label);
+void set_train_observer(train_observer observer);
 
 } // namespace detail
 

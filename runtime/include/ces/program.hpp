@@ -16,6 +16,8 @@
 // and the program's own flags (program_flag below).
 #pragma once
 
+#include <ces/config.hpp>
+
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -76,8 +78,6 @@ int run_program(int argc, char** argv, int (*user_main)(int, char**));
 // The arguments after `--`.
 const std::vector<std::string>& args();
 
-// Training mode (spec §5): set by --train or set_training().
-bool training();
-void set_training(bool on);
+// Training mode (--train): ces::training() and ces::set_training(), declared in ces/config.hpp.
 
 } // namespace ces

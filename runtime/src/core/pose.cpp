@@ -13,7 +13,7 @@
 #include <numbers>
 #include <vector>
 
-#include "../random.hpp"
+#include "kernels/random.hpp"
 
 namespace ces {
 

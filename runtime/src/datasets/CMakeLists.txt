@@ -9,8 +9,6 @@ add_library(ces_datasets STATIC labelled_csv.cpp predictions.cpp)
 add_library(ces::datasets ALIAS ces_datasets)
 set_target_properties(ces_datasets PROPERTIES OUTPUT_NAME ces_datasets EXPORT_NAME datasets
                                               POSITION_INDEPENDENT_CODE ON)
-# runtime/src for the atomic write helper (atomic_file.hpp), whose code is in ces::runtime.
-target_include_directories(ces_datasets PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ces_datasets PUBLIC ces::runtime PRIVATE ZLIB::ZLIB
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(ces_datasets PRIVATE -Wall -Wextra)

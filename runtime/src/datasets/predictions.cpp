@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 
 namespace ces::datasets {
 

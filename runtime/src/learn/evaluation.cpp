@@ -19,8 +19,8 @@
 #include <limits>
 #include <unordered_map>
 
-#include "../density.hpp"
-#include "../fnv1a.hpp"
+#include "core/density.hpp"
+#include "kernels/fnv1a.hpp"
 #include "standardisation.hpp"
 #include "weights_session.hpp"
 

@@ -2,7 +2,6 @@
 // in learn.hpp).
 #include <ces/error.hpp>
 #include <ces/learn.hpp>
-#include <ces/robot.hpp>
 #include <ces/tracked.hpp>
 
 #include <fmt/format.h>
@@ -236,9 +235,20 @@ void apply_pending_gradients() {
   touched().clear();
 }
 
+namespace {
+train_observer& observer_slot() {
+  static train_observer o = nullptr;
+  return o;
+}
+} // namespace
+
+void set_train_observer(train_observer observer) {
+  observer_slot() = observer;
+}
+
 void report_train(const std::vector<double>& values, const std::vector<double>& weights,
                   double target, const char* label) {
-  ces::record_train(values, weights, target, label ? label : "");
+  if (const train_observer o = observer_slot()) o(values, weights, target, label ? label : "");
 }
 
 void record_error(const std::string& label, double err) {

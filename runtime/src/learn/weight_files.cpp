@@ -25,8 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../atomic_file.hpp"
-#include "../fnv1a.hpp"
+#include <ces/atomic_file.hpp>
+#include "kernels/fnv1a.hpp"
 
 #include <atomic>
 #include <cerrno>

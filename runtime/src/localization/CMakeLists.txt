@@ -21,7 +21,7 @@ add_library(ces::localization ALIAS ces_localization)
 set_target_properties(ces_localization PROPERTIES EXPORT_NAME localization
                                                   POSITION_INDEPENDENT_CODE ON)
 target_compile_features(ces_localization PUBLIC cxx_std_20)
-# runtime/src: the runtime's atomic file write (atomic_file.hpp), compiled into ces::runtime.
+# runtime/src: the robot layer's plugin opener (robot/ros_plugin.hpp), compiled into ces::runtime.
 target_include_directories(ces_localization PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/src>)
 target_link_libraries(ces_localization PUBLIC ces::runtime
                       PRIVATE ZLIB::ZLIB yaml-cpp PNG::PNG

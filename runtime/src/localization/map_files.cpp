@@ -6,7 +6,7 @@
 // rule. The image's first row is the map's top row, so image row r is grid row height - 1 - r.
 // write_map writes what map_saver writes (P5: 0 occupied, 254 free, 205 unknown) through the
 // runtime's atomic write, the image before the YAML.
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 
 #include <ces/error.hpp>
 #include <ces/localization.hpp>

@@ -21,7 +21,7 @@
 #include <numbers>
 #include <string>
 
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 
 namespace ces {
 namespace {

@@ -2,7 +2,7 @@
 // dlopen, ces/ros.hpp says where from), which is given ces::read_map to read the `map_file`.
 #include <ces/laser_robot.hpp>
 
-#include "ros_plugin.hpp"
+#include "robot/ros_plugin.hpp"
 
 namespace ces {
 

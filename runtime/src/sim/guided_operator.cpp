@@ -5,7 +5,7 @@
 // program's SETVEL is recorded but not executed. Options come from sim_options, or from the
 // environment (CES_GUIDE, CES_GUIDE_WEAVE, CES_GUIDE_TURN_EVERY) when it sets them.
 #include <ces/error.hpp>
-#include <ces/program.hpp>
+#include <ces/config.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>

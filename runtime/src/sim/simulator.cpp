@@ -283,4 +283,13 @@ std::string simulator::report_json() const {
   return p_->report();
 }
 
+sim_options& default_sim_options() {
+  static sim_options o; // the options of the process's default simulator (its command line)
+  return o;
+}
+
+simulator* current_simulator() {
+  return has_robot() ? dynamic_cast<simulator*>(&current_robot()) : nullptr;
+}
+
 } // namespace ces

@@ -30,7 +30,7 @@
 #include <utility>
 #include <vector>
 
-#include "../atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 
 namespace ces {
 

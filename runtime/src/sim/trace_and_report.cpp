@@ -5,7 +5,6 @@
 // estimates and values) written atomically, and the report (spec §6's keys and more).
 #include <ces/config.hpp>
 #include <ces/error.hpp>
-#include <ces/program.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>

@@ -10,7 +10,7 @@
 #include <numeric>
 #include <random>
 
-#include "random.hpp"
+#include "kernels/random.hpp"
 
 namespace ces::detail {
 

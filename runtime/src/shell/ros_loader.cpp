@@ -2,7 +2,7 @@
 // backend (--robot ros), so that the runtime and every program built on it link nothing of ROS.
 // The library has two entry points (the mail robot's and the laser robot's, ces/laser_robot.hpp);
 // ros_plugin_symbol finds either.
-#include "ros_plugin.hpp"
+#include "robot/ros_plugin.hpp"
 
 #include <ces/error.hpp>
 #include <ces/ros.hpp>

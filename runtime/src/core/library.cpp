@@ -13,7 +13,7 @@
 #include <memory>
 #include <random>
 
-#include "random.hpp"
+#include "kernels/random.hpp"
 
 namespace ces {
 namespace {

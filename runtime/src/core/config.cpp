@@ -14,7 +14,7 @@
 #include <limits>
 #include <string>
 
-#include "random.hpp"
+#include "kernels/random.hpp"
 
 namespace ces {
 namespace {
@@ -82,6 +82,13 @@ static void keep_freed_memory() {
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
 #endif
 }
+
+namespace {
+bool& training_flag() {
+  static bool on = false; // the mode of the whole process, read wherever .train() is compiled
+  return on;
+}
+} // namespace
 
 runtime_config& config() {
   static runtime_config c = [] {
@@ -168,4 +175,11 @@ double standard_normal() {
 }
 
 } // namespace detail
+bool training() {
+  return training_flag();
+}
+void set_training(bool on) {
+  training_flag() = on;
+}
+
 } // namespace ces

@@ -1,10 +1,14 @@
-// The current robot, GETTARGET's binding table, estimates, and the run's lifecycle.
+// The general robot layer: the current robot, GETTARGET's binding table, and what a program
+// records against the truth (estimates, trained values, trace values). It knows the robot
+// interface only; which robot a program gets when it installs none is the shell's choice
+// (detail::make_default_robot, shell/default_robot.cpp), and the learn layer below hears of
+// nothing here: trained values reach this layer through learn's train observer, installed
+// whenever a robot is.
+#include <ces/atomic_file.hpp>
 #include <ces/config.hpp>
 #include <ces/error.hpp>
 #include <ces/learn.hpp>
 #include <ces/robot.hpp>
-#include <ces/ros.hpp>
-#include <ces/sim.hpp>
 
 #include <fmt/format.h>
 
@@ -18,11 +22,9 @@
 #include <optional>
 #include <string>
 
-#include "../atomic_file.hpp"
+#include "robot/default_robot.hpp"
 
 namespace ces {
-
-std::string empty_report_json(); // simulator.cpp
 
 namespace {
 
@@ -74,6 +76,11 @@ std::string bound_names_list() {
   return s.empty() ? "none" : s;
 }
 
+void forward_train(std::span<const double> values, std::span<const double> weights, double target,
+                   std::string_view label) {
+  record_train(values, weights, target, label);
+}
+
 // The truth of channel c now, or nothing when the run is over.
 std::optional<double> truth_now(target_channel c) {
   try {
@@ -91,50 +98,21 @@ std::string_view channel_name(target_channel c) {
   return "?";
 }
 
-sim_options& default_sim_options() {
-  static sim_options o;
-  return o;
-}
-
-robot_choice& default_robot_choice() {
-  static robot_choice c;
-  return c;
-}
-
 robot& current_robot() {
   std::unique_ptr<robot>& r = robot_slot();
-  if (!r && default_robot_choice().kind == robot_kind::ros) {
-    const sim_options& so = default_sim_options();
-    ros_robot_options o;
-    if (!default_robot_choice().node_name.empty()) o.node_name = default_robot_choice().node_name;
-    o.ros_args = default_robot_choice().ros_args;
-    o.time_limit = so.time_limit;
-    o.report_path = so.report_path;
-    o.trace_path = so.trace_path;
-    o.training = training();
-    r = load_ros_robot(std::move(o));
-  }
-  if (!r) {
-    sim_options o = default_sim_options();
-    if (o.world_path.empty())
-      if (const char* w = std::getenv("CES_WORLD"); w && *w) o.world_path = w;
-    world w = o.world_path.empty() ? default_world() : load_world(o.world_path);
-    r = std::make_unique<simulator>(std::move(w), std::move(o));
-  }
+  if (!r) set_robot(detail::make_default_robot());
   return *r;
 }
 
 void set_robot(std::unique_ptr<robot> r) {
   handouts().clear();
   robot_slot() = std::move(r);
+  // .train() hands its values to the robot's report while there is a robot to hear them.
+  detail::set_train_observer(robot_slot() ? &forward_train : nullptr);
 }
 
 bool has_robot() {
   return static_cast<bool>(robot_slot());
-}
-
-simulator* current_simulator() {
-  return dynamic_cast<simulator*>(robot_slot().get());
 }
 
 void bind_target(std::string name, target_channel c) {
@@ -291,43 +269,6 @@ void record_train(std::span<const double> values, std::span<const double> weight
 
 void trace_values(std::string_view name, std::span<const double> values) {
   if (has_robot()) current_robot().note_trace_values(name, values);
-}
-
-std::string finish_run() {
-  std::unique_ptr<robot>& r = robot_slot();
-  std::string text;
-  if (r) {
-    r->finish();
-    if (simulator* s = current_simulator()) text = s->report_json();
-    set_robot(nullptr);
-  } else {
-    // No robot was made (none used, or it could not be: no ROS master): the report says so,
-    // and the trace, when asked for, is written too, with no line (no cycle ran).
-    if (!default_sim_options().report_path.empty()) {
-      text = empty_report_json();
-      write_file_atomically(default_sim_options().report_path, text);
-    }
-    if (!default_sim_options().trace_path.empty())
-      write_file_atomically(default_sim_options().trace_path, "");
-  }
-  return text;
-}
-
-int run_robot_program(const std::function<int()>& f) {
-  int status = 0;
-  try {
-    status = f();
-  } catch (const time_up&) {
-    status = 0;
-  } catch (...) {
-    try {
-      finish_run();
-    } catch (...) {
-    }
-    throw;
-  }
-  finish_run();
-  return status;
 }
 
 void write_file_atomically(const std::string& path, std::string_view text) {

@@ -24,10 +24,6 @@ std::vector<std::string>& program_args() {
   static std::vector<std::string> a;
   return a;
 }
-bool& training_flag() {
-  static bool on = false;
-  return on;
-}
 std::string& weights_path() {
   static std::string p;
   return p;
@@ -214,13 +210,6 @@ void register_flag(const flag_entry& entry) {
 
 const std::vector<std::string>& args() {
   return program_args();
-}
-
-bool training() {
-  return training_flag();
-}
-void set_training(bool on) {
-  training_flag() = on;
 }
 
 } // namespace ces

@@ -1,5 +1,6 @@
-// Atomic file writes (private to the runtime): a reader of the target sees the old file or the
-// complete new one, never a mix, and a failed write leaves the old file as it was.
+// Atomic file writes, used by the runtime, cesc and the ROS plugin (not part of the API a CES
+// program uses): a reader of the target sees the old file or the complete new one, never a mix,
+// and a failed write leaves the old file as it was.
 #pragma once
 
 #include <functional>

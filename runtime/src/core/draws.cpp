@@ -11,8 +11,8 @@
 
 #include <algorithm>
 
-#include "kernels.hpp"
-#include "random.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/random.hpp"
 
 namespace ces::detail {
 namespace {

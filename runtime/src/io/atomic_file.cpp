@@ -1,5 +1,5 @@
 // Atomic file writes (atomic_file.hpp).
-#include "atomic_file.hpp"
+#include <ces/atomic_file.hpp>
 
 #include <ces/error.hpp>
 
