@@ -19,8 +19,8 @@
 // and the report).
 #pragma once
 
-#include <ces/atomic_file.hpp>
 #include "convert.hpp"
+#include <ces/atomic_file.hpp>
 
 #include <ces/error.hpp>
 #include <ces/robot.hpp>

@@ -1,8 +1,8 @@
-// The kernel paths (vector_math.hpp, runtime/src/kernels/kernels.hpp): every kernel on every path this CPU
-// runs gives the scalar path's bits, so a sweep spread over AVX-512, AVX2 and scalar machines
-// reports the same figures (docs/runtime.md, "What is reproducible where"). A path the CPU lacks
-// is skipped with a warning in the test's output (Catch2 2.13 has no SKIP); the AVX-512 case runs
-// on machines with AVX-512F.
+// The kernel paths (vector_math.hpp, runtime/src/kernels/kernels.hpp): every kernel on every path
+// this CPU runs gives the scalar path's bits, so a sweep spread over AVX-512, AVX2 and scalar
+// machines reports the same figures (docs/runtime.md, "What is reproducible where"). A path the CPU
+// lacks is skipped with a warning in the test's output (Catch2 2.13 has no SKIP); the AVX-512 case
+// runs on machines with AVX-512F.
 #include <ces/ces.hpp>
 #include <ces/vector_math.hpp>
 

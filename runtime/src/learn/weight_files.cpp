@@ -25,8 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <ces/atomic_file.hpp>
 #include "kernels/fnv1a.hpp"
+#include <ces/atomic_file.hpp>
 
 #include <atomic>
 #include <cerrno>

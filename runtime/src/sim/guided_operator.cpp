@@ -4,8 +4,8 @@
 // every guide_turn_every metres), so that the sonar is seen from every place and heading. The
 // program's SETVEL is recorded but not executed. Options come from sim_options, or from the
 // environment (CES_GUIDE, CES_GUIDE_WEAVE, CES_GUIDE_TURN_EVERY) when it sets them.
-#include <ces/error.hpp>
 #include <ces/config.hpp>
+#include <ces/error.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>
