@@ -25,13 +25,20 @@ add_library(ces_runtime
   src/kernels/vector_math.cpp
   src/core/config.cpp
   src/core/density.cpp
+  src/core/density_nd.cpp
   src/core/draws.cpp
   src/core/engine.cpp
   src/core/library.cpp
   src/core/likelihood.cpp
   src/core/multiply.cpp
+  src/core/multiply_exact.cpp
+  src/core/multiply_fallback.cpp
+  src/core/multiply_reweight.cpp
+  src/core/multiply_weights.cpp
   src/core/pose.cpp
   src/core/prob.cpp
+  src/core/sample_stats.cpp
+  src/core/truncate.cpp
   src/robot/robot.cpp
   src/shell/default_robot.cpp
   src/shell/program.cpp

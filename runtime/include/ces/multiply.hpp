@@ -13,6 +13,8 @@
 //     balanced mixture of x's samples weighted by y's density and y's samples weighted by x's
 //     density (as Mixture-MCL does).
 // Kernel density estimates are Gaussian, Silverman's bandwidth, binned (linear in N) for double.
+// For double and vector<double> one dispatcher (runtime/src/core/multiply.cpp) picks the
+// strategy, each in a file of its own (runtime/src/core/multiply_strategies.hpp lists them).
 #pragma once
 
 #include <ces/engine.hpp>

@@ -1,5 +1,7 @@
-// Kernel density estimates (see density.hpp for the design).
-#include "density.hpp"
+// The one-dimensional kernel density estimate, kde1d (design in density.hpp): building it
+// (bandwidth, binning, the convolution), evaluating it (binned, exact in the tails) and the
+// responsibilities learning needs.
+#include "core/density.hpp"
 
 #include <ces/engine.hpp>
 #include <ces/error.hpp>
@@ -14,54 +16,15 @@
 #include <numeric>
 #include <tuple>
 
+#include "core/sample_stats.hpp"
+
 namespace ces::detail {
+
 namespace {
 
 constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 constexpr double log_sqrt_2pi = 0.91893853320467274178;
 constexpr std::size_t max_grid = 1u << 16;
-constexpr std::size_t exact_window = 32;
-
-struct weighted_stats {
-  double mean = 0.0, sd = 0.0, iqr = 0.0, n_eff = 1.0, min = 0.0, max = 0.0;
-  // The exact windows of points below or above every sample: the `exact_window` smallest and
-  // half as many largest samples as (value, index), ascending (pairs, so ties are ordered).
-  std::vector<std::pair<double, std::uint32_t>> lowest, highest;
-};
-
-// The smallest value whose cumulative weight, in ascending order of value, reaches `target`:
-// quickselect on (value, weight) pairs (reordered in place), O(n) expected instead of a sort.
-double weighted_quantile(std::vector<std::pair<double, double>>& vw, double target) {
-  std::size_t lo = 0, hi = vw.size();
-  double below = 0.0; // weight of everything before lo
-  while (hi - lo > 1) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    std::nth_element(vw.begin() + std::ptrdiff_t(lo), vw.begin() + std::ptrdiff_t(mid),
-                     vw.begin() + std::ptrdiff_t(hi));
-    double left = 0.0;
-    for (std::size_t i = lo; i < mid; ++i) left += vw[i].second;
-    if (below + left >= target) {
-      hi = mid;
-    } else if (below + left + vw[mid].second >= target || mid + 1 == hi) {
-      return vw[mid].first;
-    } else {
-      below += left + vw[mid].second;
-      lo = mid + 1;
-    }
-  }
-  return vw[lo].first;
-}
-
-// A non-negative position as an index: through a signed conversion, one instruction, where a
-// conversion to size_t is a compare, a branch and two conversions on x86-64 without AVX-512
-// (docs/performance.md has what it costs).
-inline std::size_t index_of(double pos) {
-  return static_cast<std::size_t>(static_cast<std::int64_t>(pos));
-}
-// And back, for the same reason (a size_t to double is a test and a branch more).
-inline double position_of(std::size_t b) {
-  return static_cast<double>(static_cast<std::int64_t>(b));
-}
 
 // Linear binning of the weighted samples onto the grid, and their count per cell. Functions of
 // their own here and below: inside the constructor and relative_density, with calls around the
@@ -126,153 +89,6 @@ struct binned_result {
     tails += d < 0.0;
   }
   return {dmax, tails};
-}
-
-// The smallest value, the largest and the sum of the values (w null) or of w·v, w and w² (the
-// pass the mean needs anyway, so the extremes cost no pass of their own). A function of its own:
-// inlined into stats_of, GCC 12 packed min and max into one vector kept on the stack, a store
-// and a load per sample.
-struct first_sums {
-  double mn, mx, sum, sw, sw2;
-};
-[[gnu::noinline]] first_sums extremes_and_sums(const double* v, const double* w, std::size_t n) {
-  double mn = v[0], mx = v[0], sum = 0.0;
-  if (!w) {
-    for (std::size_t i = 0; i < n; ++i) {
-      mn = std::min(mn, v[i]);
-      mx = std::max(mx, v[i]);
-      sum += v[i];
-    }
-    return {mn, mx, sum, 0.0, 0.0};
-  }
-  double sw = 0.0, sw2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mn = std::min(mn, v[i]);
-    mx = std::max(mx, v[i]);
-    sum += w[i] * v[i];
-    sw += w[i];
-    sw2 += w[i] * w[i];
-  }
-  return {mn, mx, sum, sw, sw2};
-}
-
-// Mean, sd and effective size in sample order; the weighted quartiles and the extreme windows
-// without sorting every sample. w is normalised (null: all equal).
-//
-// The samples are counted into equal bins over [min, max] in the variance's pass (the bin index
-// is monotone in the value, so the sorted order is the bins' order); the bin where the cumulative
-// weight reaches each quartile is found from the bins' sums, and so are the lowest bins holding
-// the `exact_window` smallest samples and the highest holding the exact_window / 2 largest. One
-// more pass collects the samples of those few bins; the quartiles are selected exactly in their
-// bin and the extremes sorted from theirs, so every result is what a full sort would give.
-weighted_stats stats_of(const double* v, const double* w, std::size_t n) {
-  weighted_stats s;
-  const first_sums f = extremes_and_sums(v, w, n);
-  s.min = f.mn;
-  s.max = f.mx;
-  const double nd = static_cast<double>(n);
-  double sw = nd;
-  std::array<double, 2> target;
-  if (!w) {
-    s.mean = f.sum / nd;
-    s.n_eff = nd;
-    // Quartile p is the sample at sorted position ceil(p n) - 1, the first whose count reaches
-    // ceil(p n).
-    target = {std::max(1.0, std::ceil(0.25 * nd)), std::max(1.0, std::ceil(0.75 * nd))};
-  } else {
-    sw = f.sw;
-    s.mean = f.sum / sw;
-    s.n_eff = sw * sw / f.sw2;
-    target = {0.25 * sw, 0.75 * sw};
-  }
-  const std::size_t m_lo = std::min(n, exact_window), m_hi = std::min(n, exact_window / 2);
-  if (!(s.max > s.min)) { // all equal: no bins; the extremes are the first and last indices
-    double var = 0.0;
-    for (std::size_t i = 0; i < n; ++i) var += (w ? w[i] : 1.0) * (v[i] - s.mean) * (v[i] - s.mean);
-    s.sd = std::sqrt(std::max(0.0, var / sw));
-    for (std::size_t i = 0; i < m_lo; ++i)
-      s.lowest.push_back({v[i], static_cast<std::uint32_t>(i)});
-    for (std::size_t i = n - m_hi; i < n; ++i)
-      s.highest.push_back({v[i], static_cast<std::uint32_t>(i)});
-    return s;
-  }
-  const std::size_t bins = std::clamp<std::size_t>(n / 16, 1, 4096);
-  const double mn = s.min, scale = static_cast<double>(bins) / (s.max - s.min);
-  auto bin_of = [&](double x) {
-    const double p = (x - mn) * scale;
-    return p >= static_cast<double>(bins - 1) ? bins - 1 : index_of(p);
-  };
-  // Counts (the extremes) and, with unequal weights, masses (the quartiles; with equal weights
-  // the counts are the masses, exactly).
-  std::vector<std::uint32_t> count(bins, 0);
-  std::vector<double> mass;
-  double var = 0.0;
-  if (!w) {
-    for (std::size_t i = 0; i < n; ++i) {
-      var += (v[i] - s.mean) * (v[i] - s.mean);
-      ++count[bin_of(v[i])];
-    }
-  } else {
-    mass.assign(bins, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      var += w[i] * (v[i] - s.mean) * (v[i] - s.mean);
-      const std::size_t b = bin_of(v[i]);
-      ++count[b];
-      mass[b] += w[i];
-    }
-  }
-  s.sd = std::sqrt(std::max(0.0, var / sw));
-  auto mass_of = [&](std::size_t b) { return w ? mass[b] : static_cast<double>(count[b]); };
-
-  // Each bin's role in the collecting pass: bit k, it holds quartile k; bit 2, it is among the
-  // lowest bins; bit 3, among the highest.
-  std::vector<std::uint8_t> role(bins, 0);
-  std::array<double, 2> before;
-  for (std::size_t k = 0; k < 2; ++k) {
-    double cum = 0.0;
-    std::size_t b = 0, last = 0;
-    for (; b < bins; ++b) {
-      const double m = mass_of(b);
-      if (m > 0.0) last = b;
-      if (cum + m >= target[k] && m > 0.0) break;
-      cum += m;
-    }
-    if (b == bins) { // the target exceeds the total by rounding: the largest sample
-      b = last;
-      cum -= mass_of(b);
-    }
-    role[b] |= std::uint8_t(1u << k);
-    before[k] = cum;
-  }
-  for (std::size_t b = 0, seen = 0; seen < m_lo; seen += count[b++]) role[b] |= 4;
-  for (std::size_t b = bins, seen = 0; seen < m_hi; seen += count[--b]) role[b - 1] |= 8;
-  std::array<std::vector<std::pair<double, double>>, 2> members;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t r = role[bin_of(v[i])];
-    if (r == 0) continue;
-    const std::pair<double, std::uint32_t> vi{v[i], static_cast<std::uint32_t>(i)};
-    if (r & 1) members[0].push_back({v[i], w ? w[i] : 1.0});
-    if (r & 2) members[1].push_back({v[i], w ? w[i] : 1.0});
-    if (r & 4) s.lowest.push_back(vi);
-    if (r & 8) s.highest.push_back(vi);
-  }
-  const double q0 = weighted_quantile(members[0], target[0] - before[0]);
-  const double q1 = weighted_quantile(members[1], target[1] - before[1]);
-  s.iqr = q1 - q0;
-  std::partial_sort(s.lowest.begin(), s.lowest.begin() + std::ptrdiff_t(m_lo), s.lowest.end());
-  s.lowest.resize(m_lo);
-  std::sort(s.highest.begin(), s.highest.end());
-  s.highest.erase(s.highest.begin(), s.highest.end() - std::ptrdiff_t(m_hi));
-  return s;
-}
-
-double silverman(const weighted_stats& s) {
-  double spread = s.sd;
-  if (s.iqr > 0.0) spread = std::min(spread, s.iqr / 1.34);
-  double h = 0.9 * spread * std::pow(std::max(1.0, s.n_eff), -0.2);
-  // Degenerate sets (all samples equal) get a tiny kernel relative to their scale.
-  const double floor = 1e-9 * std::max(1.0, std::abs(s.mean));
-  return std::max(h, floor);
 }
 
 } // namespace
@@ -560,97 +376,6 @@ double kde1d::relative_density(const double* x, std::size_t n, double* out, doub
   }
   if (total) *total = sum;
   return top;
-}
-
-kde_nd::kde_nd(const std::vector<std::vector<double>>& values, const double* weights) {
-  const std::size_t n = values.size();
-  if (n == 0) throw error("a density estimate of an empty set of samples");
-  dim_ = values.front().size();
-  for (const auto& v : values)
-    if (v.size() != dim_) throw error("a density estimate of vectors of different sizes");
-  std::vector<double> w(n);
-  double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i) total += (w[i] = weights ? weights[i] : 1.0);
-  for (double& x : w) x /= total;
-  double sw2 = 0.0;
-  for (double x : w) sw2 += x * x;
-  const double n_eff = 1.0 / sw2;
-
-  std::vector<double> mean(dim_, 0.0), var(dim_, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t d = 0; d < dim_; ++d) mean[d] += w[i] * values[i][d];
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t d = 0; d < dim_; ++d)
-      var[d] += w[i] * (values[i][d] - mean[d]) * (values[i][d] - mean[d]);
-  const double factor = std::pow(std::max(1.0, n_eff), -1.0 / (static_cast<double>(dim_) + 4.0));
-  inv_h2_.resize(dim_);
-  log_norm_ = 0.0;
-  for (std::size_t d = 0; d < dim_; ++d) {
-    const double h = std::max(std::sqrt(var[d]) * factor, 1e-9 * std::max(1.0, std::abs(mean[d])));
-    inv_h2_[d] = 1.0 / (2.0 * h * h);
-    log_norm_ -= std::log(h) + log_sqrt_2pi;
-  }
-  // At most 256 centres: a stratified subset with equal weights when there are more.
-  constexpr std::size_t max_centres = 256;
-  if (n <= max_centres) {
-    centres_.reserve(n * dim_);
-    for (std::size_t i = 0; i < n; ++i) {
-      centres_.insert(centres_.end(), values[i].begin(), values[i].end());
-      log_w_.push_back(w[i] > 0.0 ? std::log(w[i]) : neg_inf);
-    }
-  } else {
-    const auto idx = resample_indices(w.data(), n, max_centres);
-    for (auto i : idx) {
-      centres_.insert(centres_.end(), values[i].begin(), values[i].end());
-      log_w_.push_back(-std::log(static_cast<double>(max_centres)));
-    }
-  }
-}
-
-double kde_nd::log_density(const std::vector<double>& x) const {
-  if (x.size() != dim_) throw error("density of a vector of the wrong size");
-  std::vector<double> terms(log_w_.size());
-  for (std::size_t c = 0; c < log_w_.size(); ++c) {
-    const double* cp = centres_.data() + c * dim_;
-    double q = 0.0;
-    for (std::size_t d = 0; d < dim_; ++d) q += (x[d] - cp[d]) * (x[d] - cp[d]) * inv_h2_[d];
-    terms[c] = log_w_[c] - q;
-  }
-  return log_sum_exp(terms) + log_norm_;
-}
-
-std::function<double(double)> log_density_of(const prob<double>& x) {
-  if (x.density()) {
-    auto d = x.density();
-    return [d](double v) { return (*d)(v); };
-  }
-  if (x.is_exact()) {
-    auto atoms = std::make_shared<std::vector<std::pair<double, double>>>(support(x));
-    return [atoms](double v) {
-      auto it = std::lower_bound(atoms->begin(), atoms->end(), v,
-                                 [](const auto& a, double t) { return a.first < t; });
-      return it != atoms->end() && it->first == v ? std::log(it->second) : neg_inf;
-    };
-  }
-  auto k = std::make_shared<kde1d>(x.values().data(), x.weights_or_null(), x.size());
-  return [k](double v) { return k->log_density(v); };
-}
-
-std::function<double(const std::vector<double>&)>
-log_density_of(const prob<std::vector<double>>& x) {
-  if (x.density()) {
-    auto d = x.density();
-    return [d](const std::vector<double>& v) { return (*d)(v); };
-  }
-  if (x.is_exact()) {
-    auto copy = std::make_shared<prob<std::vector<double>>>(x);
-    return [copy](const std::vector<double>& v) {
-      const double m = mass(*copy, v);
-      return m > 0.0 ? std::log(m) : neg_inf;
-    };
-  }
-  auto k = std::make_shared<kde_nd>(x.values(), x.weights_or_null());
-  return [k](const std::vector<double>& v) { return k->log_density(v); };
 }
 
 } // namespace ces::detail
