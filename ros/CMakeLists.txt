@@ -34,7 +34,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 # The backend uses only the runtime's headers (the robot interface): linking the static runtime
 # into it would give a program two copies of the runtime's state. --no-undefined keeps it so.
-add_library(ces_ros SHARED src/ros_robot.cpp src/ros_callbacks.cpp src/ros_trace_report.cpp
+add_library(ces_ros SHARED src/ros_robot.cpp src/ros_robot_setup.cpp src/ros_callbacks.cpp src/ros_trace_report.cpp
                            src/laser_robot_ros.cpp src/laser_robot_next.cpp src/laser_tf.cpp
                            $<TARGET_OBJECTS:ces_atomic_file>) # the trace's atomic write
 # tf2's headers (geometry_msgs over std::allocator<void>) are not C++20: the one file that

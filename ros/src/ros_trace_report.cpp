@@ -1,4 +1,5 @@
-// ros_robot (ros_robot.hpp): the delivered scan, the trace file and the report.
+// ros_robot (ros_robot.hpp): the delivered scan, what the program records against the truth
+// (targets, estimates, trace values), the trace file and the report.
 #include "ros_robot.hpp"
 
 #include <algorithm>
@@ -7,6 +8,121 @@
 #include <unistd.h>
 
 namespace ces::ros_backend {
+
+namespace {
+// The simulator's wraps (runtime/src/sim/simulator_state.hpp), so that the errors are the ones
+// of a run in one process bit for bit.
+double sim_wrap_pi(double a) { // (-pi, pi]
+  a = std::fmod(a, 2 * rosconv::pi);
+  if (a <= -rosconv::pi) a += 2 * rosconv::pi;
+  if (a > rosconv::pi) a -= 2 * rosconv::pi;
+  return a;
+}
+double sim_wrap_half(double a) { // (-pi/2, pi/2]
+  a = std::fmod(a, rosconv::pi);
+  if (a <= -rosconv::pi / 2) a += rosconv::pi;
+  if (a > rosconv::pi / 2) a -= rosconv::pi;
+  return a;
+}
+
+} // namespace
+
+void ros_robot::note_target(std::string_view name, target_channel, double value) {
+  if (trace_) line_targets_[std::string(name)] = value;
+}
+
+void ros_robot::note_estimate(target_channel c, double estimate, double truth) {
+  if (!std::isfinite(truth) || !std::isfinite(estimate)) return;
+  switch (c) {
+  case target_channel::x: {
+    const double e = (estimate - truth) / 100;
+    sq_x_ += e * e, ++n_x_;
+    note_position_error(0, e);
+    break;
+  }
+  case target_channel::y: {
+    const double e = (estimate - truth) / 100;
+    sq_y_ += e * e, ++n_y_;
+    note_position_error(1, e);
+    break;
+  }
+  case target_channel::theta: {
+    const double e = sim_wrap_pi(estimate - truth);
+    sq_theta_ += e * e, ++n_theta_;
+    break;
+  }
+  case target_channel::alpha: {
+    const double e = sim_wrap_half(estimate - truth);
+    sq_alpha_ += e * e, ++n_alpha_;
+    break;
+  }
+  case target_channel::gesture_left:
+  case target_channel::gesture_right:
+  case target_channel::gesture: {
+    // As the simulator scores them: per image, wrong when any gesture estimate of it is on the
+    // wrong side; an image with a person in view is a test example, one without a blank one.
+    const bool wrong = c == target_channel::gesture ? std::lround(estimate) != std::lround(truth)
+                                                    : (estimate > 0.5) != (truth > 0.5);
+    const std::optional<stamped_label> l = current_label();
+    if (!l) break;
+    gacc_.any = true;
+    gacc_.wrong = gacc_.wrong || wrong;
+    gacc_.person = l->person >= 0 ? l->person == 1 : (l->left || l->right);
+    break;
+  }
+  }
+  if (trace_) line_estimates_[std::string(channel_name(c))] = {estimate, truth};
+}
+
+void ros_robot::note_position_error(int axis, double e) {
+  // The cycle and the time of the program's instant: the simulator's own figures when it
+  // reports them, else the delivered scan's.
+  const exact_instant* x = exact_at(program_time_);
+  const long cycle = x && x->scans >= 0 ? x->scans : scans_read_;
+  const double now = x ? x->sim_seconds : (program_time_ - t0_).toSec();
+  if (position_scan_ != cycle) {
+    position_scan_ = cycle;
+    position_have_[0] = position_have_[1] = false;
+  }
+  position_error_[axis] = e;
+  position_have_[axis] = true;
+  if (position_have_[0] && position_have_[1] && now > 10.0)
+    position_error_max_m_ =
+        std::max(position_error_max_m_, std::hypot(position_error_[0], position_error_[1]));
+}
+
+void ros_robot::flush_gesture() {
+  if (!gacc_.any) return;
+  if (gacc_.person) {
+    ++gesture_examples_;
+    gesture_errors_ += gacc_.wrong;
+  } else {
+    ++gesture_blank_examples_;
+    gesture_blank_errors_ += gacc_.wrong;
+  }
+  gacc_ = {};
+}
+
+void ros_robot::note_trace_values(std::string_view name, std::span<const double> values) {
+  if (trace_) line_values_[std::string(name)].assign(values.begin(), values.end());
+}
+
+void ros_robot::finish() {
+  if (finished_) return;
+  finished_ = true;
+  flush_gesture();
+  const double wall = seconds_since(wall_start_);
+  if (ros::ok()) {
+    stop_robot();
+    // The simulator's report of the instant the run ended at, when a simulator sends one.
+    const auto start = steady::now();
+    if (report_sub_.getNumPublishers() > 0 || !reports_.empty())
+      while (!matching_report(true) && seconds_since(start) < 2.0 && ros::ok())
+        queue_.callAvailable(ros::WallDuration(0.01));
+  }
+  close_trace();
+  if (!opt_.report_path.empty()) write(opt_.report_path, report_text(wall));
+}
 
 void ros_robot::deliver_scan(std::optional<std::size_t> index) {
   ros::Time stamp = scan_stamp_;
