@@ -46,6 +46,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace ces {
@@ -81,8 +82,23 @@ enum class target_channel {
   gesture_right, // 1 when the person in the current image raises the arm on the image's right
   gesture,       // the class of the current image: 0 none, 1 left, 2 right, 3 both
 };
+// The channels' names (GETTARGET's defaults, the report's and the trace's keys), inline so that
+// a robot built without the runtime library (libces_ros.so) spells them the same.
+inline constexpr std::pair<std::string_view, target_channel> channel_names[] = {
+    {"x", target_channel::x},
+    {"y", target_channel::y},
+    {"theta", target_channel::theta},
+    {"alpha", target_channel::alpha},
+    {"gesture_left", target_channel::gesture_left},
+    {"gesture_right", target_channel::gesture_right},
+    {"gesture", target_channel::gesture},
+};
 // "x", "y", "theta", "alpha", "gesture_left", "gesture_right", "gesture".
-std::string_view channel_name(target_channel c);
+constexpr std::string_view channel_name(target_channel c) {
+  for (const auto& [name, ch] : channel_names)
+    if (ch == c) return name;
+  return "?";
+}
 
 struct robot_constants {
   double xhome = 0, yhome = 0; // cm

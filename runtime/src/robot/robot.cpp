@@ -51,16 +51,6 @@ std::deque<handout>& handouts() {
 }
 constexpr std::size_t max_handouts = 64;
 
-const std::pair<std::string_view, target_channel> channel_names[] = {
-    {"x", target_channel::x},
-    {"y", target_channel::y},
-    {"theta", target_channel::theta},
-    {"alpha", target_channel::alpha},
-    {"gesture_left", target_channel::gesture_left},
-    {"gesture_right", target_channel::gesture_right},
-    {"gesture", target_channel::gesture},
-};
-
 std::optional<target_channel> channel_by_name(std::string_view n) {
   for (const auto& [name, c] : channel_names)
     if (name == n) return c;
@@ -91,12 +81,6 @@ std::optional<double> truth_now(target_channel c) {
 }
 
 } // namespace
-
-std::string_view channel_name(target_channel c) {
-  for (const auto& [name, ch] : channel_names)
-    if (ch == c) return name;
-  return "?";
-}
 
 robot& current_robot() {
   std::unique_ptr<robot>& r = robot_slot();
