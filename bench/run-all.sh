@@ -42,5 +42,5 @@ fi
 "$py" "$here/scripts/bench-ratios.py" "$out/ces.json" "$out/numpy.json"
 if [ "${THREADS:-}" = compare ]; then
   echo
-  "$py" "$here/scripts/bench-threads.py" "$out/ces_threads1.json" "$out/ces_threads2.json"
+  "$py" "$here/scripts/bench-ratios.py" --threads "$out/ces_threads1.json" "$out/ces_threads2.json"
 fi

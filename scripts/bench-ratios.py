@@ -4,6 +4,7 @@
 Usage:
   build/bench/ces_bench --benchmark_format=json | scripts/bench-ratios.py
   scripts/bench-ratios.py ces.json numpy.json        (any number of JSON files)
+  scripts/bench-ratios.py --threads one-thread.json two-threads.json
 
 Pairs: <case>_ces with <case>_baseline (the hand-written C++), with <case>_peer (the same work
 with a robotics library: bench/pf_peer.cpp, Orocos BFL) and with <case>_numpy
@@ -13,6 +14,13 @@ aggregate when present, else the median of the iteration rows). Also prints the 
 k of time ~ N^k between the smallest and largest N of every case run at several N, and the
 kernels on each instruction-set path (kernel_<name>/<path>, bench/ces_bench.cpp) side by side,
 a path the CPU could not run marked as skipped.
+
+--threads: every CES case on one thread beside the same case on two (`CES_THREADS=1 ces_bench`
+and `CES_THREADS=2 ces_bench`; bench/run-all.sh with THREADS=compare makes both), with its
+baseline (or peer) from each run. The baselines and peers do not use the runtime's threads:
+their times in the two runs show the machine's noise between them. Columns: CES time at 1 and 2
+threads, their ratio (2/1: below 1 the second thread pays), and ces/baseline (or ces/peer) in
+each run.
 """
 import json
 import math
@@ -61,7 +69,45 @@ def fmt_time(tu):
     return "" if tu is None else f"{tu[0]:.3f} {tu[1]}"
 
 
+def pairs(times, compared_only=True):
+    """(row name, the CES case, {kind: the case it is compared with}) for every <case>_ces in
+    `times` (with compared_only: that has a baseline, a peer or a numpy case), in name order."""
+    for name in sorted(times):
+        case, _, arg = name.partition("/")
+        if not case.endswith("_ces"):
+            continue
+        stem, suffix = case[: -len("_ces")], "/" + arg if arg else ""
+        others = {k: stem + "_" + k + suffix for k in ("baseline", "peer", "numpy")
+                  if stem + "_" + k + suffix in times}
+        if others or not compared_only:
+            yield stem + suffix, name, others
+
+
+def threads_table(one, two):
+    head = (f"{'case':<24} {'ces 1 thread':>14} {'ces 2 threads':>14} {'2/1':>6} "
+            f"{'vs':>9} {'1 thread':>9} {'2 threads':>9}")
+    print(head)
+    print("-" * len(head))
+    for row, name, others in pairs(one, compared_only=False):
+        if name not in two:
+            continue
+        kind = next((k for k in ("baseline", "peer") if k in others), "")
+        other = others.get(kind)
+        s1, s2 = seconds(one[name]), seconds(two[name])
+
+        def vs(times, s):
+            return f"{s / seconds(times[other]):.2f}" if other and other in times else ""
+
+        print(f"{row:<24} {fmt_time(one[name]):>14} {fmt_time(two[name]):>14} {s2 / s1:>6.2f} "
+              f"{kind:>9} {vs(one, s1):>9} {vs(two, s2):>9}")
+
+
 def main():
+    if sys.argv[1:2] == ["--threads"]:
+        if len(sys.argv) != 4:
+            sys.exit("usage: bench-ratios.py --threads one-thread.json two-threads.json")
+        with open(sys.argv[2]) as a, open(sys.argv[3]) as b:
+            return threads_table(load([a]), load([b]))
     streams = [open(p) for p in sys.argv[1:]] or [sys.stdin]
     times = load(streams)
 
@@ -69,23 +115,15 @@ def main():
             f"{'ces/base':>9} {'ces/peer':>9} {'ces/numpy':>9}")
     print(head)
     print("-" * len(head))
-    for name in sorted(times):
-        case, _, arg = name.partition("/")
-        if not case.endswith("_ces"):
-            continue
-        stem = case[: -len("_ces")]
-        suffix = "/" + arg if arg else ""
+    for row, name, others in pairs(times):
         t = times[name]
-        base = times.get(stem + "_baseline" + suffix)
-        peer = times.get(stem + "_peer" + suffix)
-        numpy = times.get(stem + "_numpy" + suffix)
-        if base is None and peer is None and numpy is None:
-            continue
+        base, peer, numpy = (times.get(others[k]) if k in others else None
+                             for k in ("baseline", "peer", "numpy"))
 
         def ratio(other):
             return f"{seconds(t) / seconds(other):.2f}" if other else ""
 
-        print(f"{stem + suffix:<28} {fmt_time(t):>13} {fmt_time(base):>13} {fmt_time(peer):>13} "
+        print(f"{row:<28} {fmt_time(t):>13} {fmt_time(base):>13} {fmt_time(peer):>13} "
               f"{fmt_time(numpy):>13} {ratio(base):>9} {ratio(peer):>9} {ratio(numpy):>9}")
 
     # Growth: time ~ N^k between the smallest and the largest N of cases run at several N.

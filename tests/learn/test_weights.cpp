@@ -19,47 +19,15 @@
 
 #include <unistd.h>
 
+#include "weight_files_support.hpp"
+
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 using json = nlohmann::json;
 
+using namespace ces_test;
+
 namespace {
-
-// A fresh directory per test case, removed afterwards.
-struct temp_dir {
-  fs::path path;
-  temp_dir() {
-    static int n = 0;
-    path = fs::temp_directory_path() /
-           ("ces_learn_weights_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~temp_dir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  std::size_t entries() const {
-    return std::size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator()));
-  }
-};
-
-std::string bytes_of(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-void write_bytes(const std::string& path, const std::string& data) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f << data;
-}
-
-std::vector<std::uint64_t> bits_of(const ces::approximator& a) {
-  const auto p = a.parameters();
-  std::vector<std::uint64_t> b(p.size());
-  std::memcpy(b.data(), p.data(), p.size() * sizeof(double));
-  return b;
-}
 
 // The checksum as docs/learning.md describes it, written independently of weights.cpp.
 struct fnv {
@@ -143,7 +111,7 @@ void expect_refused(const std::string& path, const std::vector<ces::named_approx
 } // namespace
 
 TEST_CASE("weights round-trip bit-exactly, extreme values included", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(5, 7, 3, 1), b = lin(4, 2, 2);
   // Random bit patterns (finite ones), plus the awkward values.
   std::mt19937_64 g(99);
@@ -186,7 +154,7 @@ TEST_CASE("weights round-trip bit-exactly, extreme values included", "[weights]"
 }
 
 TEST_CASE("many random doubles round-trip through the text form", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = lin(100, 99, 3); // 9999 parameters
   std::mt19937_64 g(7);
   std::uniform_real_distribution<double> e(-300, 300);
@@ -199,7 +167,7 @@ TEST_CASE("many random doubles round-trip through the text form", "[weights]") {
 }
 
 TEST_CASE("the file is the documented readable JSON with a documented checksum", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(3, 4, 2, 1), b = lin(2, 1, 2);
   ces::save_weights(d.file("w.json"), {{"turn", a.get()}, {"speed", b.get()}});
   const std::string text = bytes_of(d.file("w.json"));
@@ -222,7 +190,7 @@ TEST_CASE("the file is the documented readable JSON with a documented checksum",
 }
 
 TEST_CASE("refused: unreadable, empty, bad JSON, truncated, not a weight file", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(3, 4, 2, 1);
   const std::vector<ces::named_approximator> fas{{"net", a.get()}};
   expect_refused(d.file("missing.json"), fas, {"cannot be read", "No such file"});
@@ -257,7 +225,7 @@ TEST_CASE("refused: unreadable, empty, bad JSON, truncated, not a weight file", 
 }
 
 TEST_CASE("refused: a checksum mismatch (one digit changed, one entry edited)", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto saved = net(3, 4, 2, 1), a = net(3, 4, 2, 2);
   const std::vector<ces::named_approximator> fas{{"net", a.get()}};
   ces::save_weights(d.file("w.json"), {{"net", saved.get()}});
@@ -277,7 +245,7 @@ TEST_CASE("refused: a checksum mismatch (one digit changed, one entry edited)", 
 }
 
 TEST_CASE("refused: missing name, unknown name, kind, shape, parameter count", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto fa = net(3, 4, 2, 1), fb = lin(2, 2, 2);
   ces::save_weights(d.file("a.json"), {{"a", fa.get()}});
   ces::save_weights(d.file("ab.json"), {{"a", fa.get()}, {"b", fb.get()}});
@@ -313,7 +281,7 @@ TEST_CASE("refused: missing name, unknown name, kind, shape, parameter count", "
 }
 
 TEST_CASE("refused: non-finite values and malformed entries", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto saved = net(3, 4, 2, 1), a = net(3, 4, 2, 2);
   const std::vector<ces::named_approximator> fas{{"a", a.get()}};
   ces::save_weights(d.file("w.json"), {{"a", saved.get()}});
@@ -366,7 +334,7 @@ TEST_CASE("refused: non-finite values and malformed entries", "[weights]") {
 }
 
 TEST_CASE("refused: a bad list of approximators to load into", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(3, 4, 2, 1);
   ces::save_weights(d.file("w.json"), {{"a", a.get()}});
   expect_refused(d.file("w.json"), {{"a", a.get()}, {"a", a.get()}}, {"'a' is given twice"});
@@ -375,7 +343,7 @@ TEST_CASE("refused: a bad list of approximators to load into", "[weights]") {
 }
 
 TEST_CASE("a refused save leaves the previous file intact and no temporary behind", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(3, 4, 2, 1), b = net(3, 4, 2, 2);
   const std::string path = d.file("w.json");
   ces::save_weights(path, {{"a", a.get()}});
@@ -412,7 +380,7 @@ TEST_CASE("a refused save leaves the previous file intact and no temporary behin
 }
 
 TEST_CASE("saving replaces the file and keeps its permissions", "[weights]") {
-  temp_dir d;
+  scratch_dir d{"ces_learn_weights_"};
   auto a = net(2, 2, 1, 1), b = net(2, 2, 1, 2);
   const std::string path = d.file("w.json");
   ces::save_weights(path, {{"a", a.get()}});

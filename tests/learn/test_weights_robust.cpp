@@ -20,44 +20,13 @@
 
 #include <unistd.h>
 
+#include "weight_files_support.hpp"
+
 namespace fs = std::filesystem;
 
+using namespace ces_test;
+
 namespace {
-
-struct scratch_dir {
-  fs::path path;
-  scratch_dir() {
-    static int n = 0;
-    path = fs::temp_directory_path() /
-           ("ces_weights_robust_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~scratch_dir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  std::size_t entries() const {
-    return std::size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator()));
-  }
-};
-
-std::string read_all(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-void write_all(const std::string& path, const std::string& data) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f << data;
-}
-
-std::vector<std::uint64_t> bits(const ces::approximator& a) {
-  const auto p = a.parameters();
-  std::vector<std::uint64_t> b(p.size());
-  std::memcpy(b.data(), p.data(), p.size() * sizeof(double));
-  return b;
-}
 
 enum class outcome { refused, same_weights };
 
@@ -66,8 +35,8 @@ enum class outcome { refused, same_weights };
 // file changed, or parameters that are neither the old ones nor exactly the saved ones.
 outcome load_damaged(const std::string& path, ces::approximator& fa, const std::string& name,
                      const std::vector<std::uint64_t>& saved, const std::string& what) {
-  const std::string before = read_all(path);
-  const std::vector<std::uint64_t> old = bits(fa);
+  const std::string before = bytes_of(path);
+  const std::vector<std::uint64_t> old = bits_of(fa);
   REQUIRE(old != saved);
   outcome o;
   std::string message;
@@ -82,13 +51,13 @@ outcome load_damaged(const std::string& path, ces::approximator& fa, const std::
   if (o == outcome::refused) {
     REQUIRE(message.find(path) != std::string::npos);
     REQUIRE(message.find("nothing was loaded") != std::string::npos);
-    REQUIRE(bits(fa) == old);
+    REQUIRE(bits_of(fa) == old);
   } else {
-    REQUIRE(bits(fa) == saved);
+    REQUIRE(bits_of(fa) == saved);
     // put the old parameters back for the next load
     std::memcpy(fa.parameters().data(), old.data(), old.size() * sizeof(double));
   }
-  REQUIRE(read_all(path) == before);
+  REQUIRE(bytes_of(path) == before);
   return o;
 }
 
@@ -100,17 +69,17 @@ bool only_whitespace(const std::string& s) {
 
 TEST_CASE("a weight file truncated at every byte is refused (or is the same document)",
           "[weights][robust]") {
-  scratch_dir d;
+  scratch_dir d{"ces_weights_robust_"};
   auto saved = ces::make_approximator(ces::twoLayerNeuronet, 3, 2, {4}, 1);
   auto fa = ces::make_approximator(ces::twoLayerNeuronet, 3, 2, {4}, 2);
   const std::string good_path = d.file("good.json");
   ces::save_weights(good_path, {{"net", saved.get()}});
-  const std::string good = read_all(good_path);
-  const auto want = bits(*saved);
+  const std::string good = bytes_of(good_path);
+  const auto want = bits_of(*saved);
   const std::string path = d.file("w.json");
   std::size_t refused = 0;
   for (std::size_t cut = 0; cut < good.size(); ++cut) {
-    write_all(path, good.substr(0, cut));
+    write_bytes(path, good.substr(0, cut));
     const outcome o = load_damaged(path, *fa, "net", want, "cut at " + std::to_string(cut));
     if (o == outcome::refused)
       ++refused;
@@ -120,27 +89,27 @@ TEST_CASE("a weight file truncated at every byte is refused (or is the same docu
   CHECK(refused >= good.size() - 2);
   // the intact file loads
   ces::load_weights(good_path, {{"net", fa.get()}});
-  CHECK(bits(*fa) == want);
+  CHECK(bits_of(*fa) == want);
   CHECK(d.entries() == 2);
 }
 
 TEST_CASE("every single bit flip of a weight file is refused (or reads as the same weights)",
           "[weights][robust]") {
-  scratch_dir d;
+  scratch_dir d{"ces_weights_robust_"};
   // A small file so that all 8 bits of every byte can be tried.
   auto saved = ces::make_approximator(ces::linear, 2, 2, {}, 1);
   auto fa = ces::make_approximator(ces::linear, 2, 2, {}, 2);
   const std::string good_path = d.file("good.json");
   ces::save_weights(good_path, {{"lin", saved.get()}});
-  const std::string good = read_all(good_path);
-  const auto want = bits(*saved);
+  const std::string good = bytes_of(good_path);
+  const auto want = bits_of(*saved);
   const std::string path = d.file("w.json");
   std::size_t refused = 0, tried = 0;
   for (std::size_t at = 0; at < good.size(); ++at)
     for (int bit = 0; bit < 8; ++bit) {
       std::string bad = good;
       bad[at] = static_cast<char>(bad[at] ^ (1 << bit));
-      write_all(path, bad);
+      write_bytes(path, bad);
       ++tried;
       if (load_damaged(path, *fa, "lin", want,
                        "byte " + std::to_string(at) + " bit " + std::to_string(bit)) ==
@@ -154,18 +123,18 @@ TEST_CASE("every single bit flip of a weight file is refused (or reads as the sa
 
 TEST_CASE("bit flips all over a larger weight file are refused (or read as the same weights)",
           "[weights][robust]") {
-  scratch_dir d;
+  scratch_dir d{"ces_weights_robust_"};
   auto saved = ces::make_approximator(ces::twoLayerNeuronet, 24, 3, {16}, 7);
   auto fa = ces::make_approximator(ces::twoLayerNeuronet, 24, 3, {16}, 8);
   const std::string path = d.file("w.json");
   ces::save_weights(path, {{"netSonar", saved.get()}});
-  const std::string good = read_all(path);
-  const auto want = bits(*saved);
+  const std::string good = bytes_of(path);
+  const auto want = bits_of(*saved);
   std::size_t refused = 0, tried = 0;
   for (std::size_t at = 0; at < good.size(); at += 3) { // every third byte, one bit each
     std::string bad = good;
     bad[at] = static_cast<char>(bad[at] ^ (1 << (at % 8)));
-    write_all(path, bad);
+    write_bytes(path, bad);
     ++tried;
     if (load_damaged(path, *fa, "netSonar", want, "byte " + std::to_string(at)) == outcome::refused)
       ++refused;
@@ -175,10 +144,10 @@ TEST_CASE("bit flips all over a larger weight file are refused (or read as the s
 }
 
 TEST_CASE("files that are not weight files are refused and left as they are", "[weights][robust]") {
-  scratch_dir d;
+  scratch_dir d{"ces_weights_robust_"};
   auto fa = ces::make_approximator(ces::linear, 2, 2, {}, 2);
   auto saved = ces::make_approximator(ces::linear, 2, 2, {}, 1);
-  const auto want = bits(*saved);
+  const auto want = bits_of(*saved);
   const std::string elf("\x7f"
                         "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0\x3e\0",
                         20);
@@ -198,13 +167,13 @@ TEST_CASE("files that are not weight files are refused and left as they are", "[
   };
   for (const auto& [name, text] : foreign) {
     const std::string path = d.file(name);
-    write_all(path, text);
+    write_bytes(path, text);
     CHECK(load_damaged(path, *fa, "lin", want, name) == outcome::refused);
   }
 }
 
 TEST_CASE("a weight file of another program is refused and left as it is", "[weights][robust]") {
-  scratch_dir d;
+  scratch_dir d{"ces_weights_robust_"};
   // Another program: other names, kinds and shapes (its file is valid, only not for us).
   auto other_turn = ces::make_approximator(ces::twoLayerNeuronet, 24, 1, {8}, 3);
   auto other_speed = ces::make_approximator(ces::linear, 24, 1, {}, 4);
@@ -212,19 +181,20 @@ TEST_CASE("a weight file of another program is refused and left as it is", "[wei
   ces::save_weights(path, {{"turn_cmd", other_turn.get()}, {"speed", other_speed.get()}});
   auto ours = ces::make_approximator(ces::twoLayerNeuronet, 24, 3, {16}, 5);
   auto saved = ces::make_approximator(ces::twoLayerNeuronet, 24, 3, {16}, 6);
-  CHECK(load_damaged(path, *ours, "netSonar", bits(*saved), "another program") == outcome::refused);
+  CHECK(load_damaged(path, *ours, "netSonar", bits_of(*saved), "another program") ==
+        outcome::refused);
   // the same name but another shape: also refused
-  CHECK(load_damaged(path, *ours, "turn_cmd", bits(*saved), "same name, other shape") ==
+  CHECK(load_damaged(path, *ours, "turn_cmd", bits_of(*saved), "same name, other shape") ==
         outcome::refused);
   // and weight_store (what --weights uses) refuses a damaged file as well, naming it
-  std::string text = read_all(path);
+  std::string text = bytes_of(path);
   text.resize(text.size() / 2);
-  write_all(path, text);
+  write_bytes(path, text);
   try {
     ces::weight_store store(path);
     FAIL("weight_store accepted a truncated file");
   } catch (const ces::error& e) {
     CHECK(std::string(e.what()).find(path) != std::string::npos);
   }
-  CHECK(read_all(path) == text);
+  CHECK(bytes_of(path) == text);
 }
