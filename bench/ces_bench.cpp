@@ -210,57 +210,16 @@ void multiply_kde_ces(benchmark::State& state) {
 }
 
 // By hand (the same algorithm as bench/numpy_peer.py): a binned Gaussian kernel density of the
-// likelihood's samples (Silverman's bandwidth; linear binning onto 512 grid points, convolved
-// with the kernel cut at 4 bandwidths), interpolated at the prior's samples; those weights
-// normalised, then systematic resampling back to N.
+// likelihood's samples (handwritten.hpp's binned_kde on 512 grid points), interpolated at the
+// prior's samples; those weights normalised, then systematic resampling back to N.
 void kde_multiply(const std::vector<double>& x, const std::vector<double>& y,
                   std::vector<double>& out, std::mt19937_64& rng) {
-  const std::size_t n = y.size(), M = 512;
-  auto [lo, hi, h] = silverman_spread(y, 1e-12);
-  lo -= 4 * h;
-  hi += 4 * h;
-  const double dx = (hi - lo) / double(M - 1);
-  std::vector<double> grid(M, 0.0), dens(M, 0.0);
-  for (double e : y) {
-    const double p = (e - lo) / dx;
-    const std::size_t b = std::min(std::size_t(p), M - 2);
-    const double r = p - double(b);
-    grid[b] += 1.0 - r;
-    grid[b + 1] += r;
-  }
-  const long half = long(std::ceil(4 * h / dx));
-  std::vector<double> kern(std::size_t(2 * half + 1));
-  for (long k = -half; k <= half; ++k) {
-    const double d = double(k) * dx / h;
-    kern[std::size_t(k + half)] = std::exp(-0.5 * d * d) / (std::sqrt(2 * M_PI) * h * double(n));
-  }
-  for (long i = 0; i < long(M); ++i) {
-    double a = 0.0;
-    const long k0 = std::max(-half, i - long(M) + 1), k1 = std::min(half, i);
-    for (long k = k0; k <= k1; ++k) a += grid[std::size_t(i - k)] * kern[std::size_t(k + half)];
-    dens[std::size_t(i)] = a;
-  }
+  binned_kde kde;
+  kde.build(y, 1e-12, 512);
   std::vector<double> w(x.size());
-  double sum = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double p = (x[i] - lo) / dx;
-    double v = 0.0;
-    if (p >= 0.0 && p < double(M - 1)) {
-      const std::size_t b = std::size_t(p);
-      const double r = p - double(b);
-      v = (1.0 - r) * dens[b] + r * dens[b + 1];
-    }
-    sum += (w[i] = v);
-  }
-  out.resize(x.size());
-  const double step = sum / double(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) w[i] = kde(x[i]);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  double pos = step * u(rng), cum = w[0];
-  std::size_t j = 0;
-  for (std::size_t k = 0; k < x.size(); ++k, pos += step) {
-    while (pos > cum && j + 1 < x.size()) cum += w[++j];
-    out[k] = x[j];
-  }
+  resample_systematic(x, w, u(rng), out);
 }
 void multiply_kde_baseline(benchmark::State& state) {
   const std::size_t count = std::size_t(state.range(0));

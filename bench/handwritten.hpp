@@ -126,18 +126,28 @@ struct adam {
 };
 
 // A binned Gaussian kernel density of equally weighted samples: Silverman's bandwidth h (at
-// least `floor`), the samples linearly binned onto a grid of spacing h/4 over [min - 4h, max + 4h]
-// and convolved with the kernel cut at 4h, evaluated by linear interpolation between grid points
-// (0 off the grid). The same algorithm class as the runtime's kde1d, without its IQR term, its
-// wider kernel (7h) and its exact evaluation in the far tails.
+// least `floor`), the samples linearly binned onto a grid over [min - 4h, max + 4h] and
+// convolved with the kernel cut at 4h, evaluated by linear interpolation between grid points
+// (0 off the grid). The grid's spacing is h/4, or, with `points` > 0, that many points over the
+// range (numpy_peer.py's 512). The same algorithm class as the runtime's kde1d, without its IQR
+// term, its wider kernel (7h) and its exact evaluation in the far tails.
 struct binned_kde {
   double lo = 0.0, dx = 1.0;
   std::vector<double> grid, dens, kern;
-  void build(const std::vector<double>& s, double floor) {
+  void build(const std::vector<double>& s, double floor, std::size_t points = 0) {
     auto [mn, mx, h] = silverman_spread(s, floor);
-    dx = h / 4.0;
     lo = mn - 4.0 * h;
-    const std::size_t m = std::size_t((mx - mn + 8.0 * h) / dx) + 2;
+    std::size_t m;
+    long half;
+    if (points == 0) {
+      dx = h / 4.0;
+      m = std::size_t((mx - mn + 8.0 * h) / dx) + 2;
+      half = 16; // 4h at spacing h/4
+    } else {
+      m = points;
+      dx = (mx + 4.0 * h - lo) / double(m - 1);
+      half = long(std::ceil(4.0 * h / dx));
+    }
     grid.assign(m, 0.0);
     for (double e : s) {
       const double p = (e - lo) / dx;
@@ -146,11 +156,10 @@ struct binned_kde {
       grid[b] += 1.0 - r;
       grid[b + 1] += r;
     }
-    const long half = 16; // 4h at spacing h/4
     kern.resize(std::size_t(2 * half + 1));
     const double norm = 1.0 / (std::sqrt(2.0 * M_PI) * h * double(s.size()));
     for (long k = -half; k <= half; ++k) {
-      const double d = double(k) / 4.0;
+      const double d = points == 0 ? double(k) / 4.0 : double(k) * dx / h;
       kern[std::size_t(k + half)] = norm * std::exp(-0.5 * d * d);
     }
     dens.assign(m, 0.0);

@@ -97,7 +97,8 @@ def main():
         check(path, PUBLIC[path.name], f"<ces/{path.name}>")
     for top in OUTSIDE:
         for path in sorted((root / top).rglob("*")) if (root / top).is_dir() else []:
-            if path.suffix not in SOURCES or not path.is_file() or "build" in path.parts:
+            if (path.suffix not in SOURCES or not path.is_file()
+                    or any(p.startswith("build") for p in path.relative_to(root).parts)):
                 continue
             for number, kind, name in includes(path):
                 if kind != '"':
