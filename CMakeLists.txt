@@ -61,8 +61,11 @@ if(CES_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 # ces-sweep (docs/sweeps.md): grids of the examples' programs, locally or on Slurm; a script, so
-# installed whatever is built.
+# installed whatever is built. The command finds its package, ces_sweep, at ../share/ces/python
+# from its own folder (the default bin/ and share/ layout).
 install(PROGRAMS scripts/ces-sweep DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scripts/ces_sweep DESTINATION ${CMAKE_INSTALL_DATADIR}/ces/python
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 # Before the tests, which run the peers beside CES.
 if(CES_BUILD_PEERS)
   add_subdirectory(peers)

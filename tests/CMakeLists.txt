@@ -94,6 +94,11 @@ add_test(NAME "package: consumer builds and runs"
                                  -DCES_EXPECT_ROS=$<TARGET_EXISTS:ces_ros>
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
 set_tests_properties("package: consumer builds and runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
+# The installed ces-sweep finds its package (share/ces/python/ces_sweep) and every part of it
+# imports: --help loads them all.
+add_test(NAME "package: the installed ces-sweep runs"
+         COMMAND ${CMAKE_CURRENT_BINARY_DIR}/installed/${CMAKE_INSTALL_BINDIR}/ces-sweep --help)
+set_tests_properties("package: the installed ces-sweep runs" PROPERTIES FIXTURES_REQUIRED ces_installed)
 
 # Tests of runtime parts that live in their own folders.
 add_subdirectory(layers)   # includes point down the runtime's layers
