@@ -1,8 +1,8 @@
 """Running one unit: a mail training (stage 1, the guided data run; stage 2, the labelled
 sensor training; the long run), a mail cell (the test run and the gesture session) or a ces-mcl
-cell. run_unit holds the unit folder's lock (another process running the same unit leaves it
-alone), writes result.json or failed.json atomically, and neither while the sweep is being
-stopped (Interrupted): a stopped unit is simply run again. Runner keeps the commands' process
+cell. run_unit holds the unit folder's lock (a unit another process holds is left to it),
+writes result.json or failed.json atomically, and neither while the sweep is being stopped
+(Interrupted): a stopped unit is simply run again. Runner keeps the commands' process
 groups so that stopping a sweep ends every program it started."""
 
 import fcntl

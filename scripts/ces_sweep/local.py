@@ -1,6 +1,6 @@
 """The local backend: a pool of --jobs worker threads on this machine, each running one unit's
 programs (CES_THREADS shares the cores among them), and the progress bar (also the Slurm
-backend's while it waits). The main thread alone schedules and prints; a signal stops every
+backend's while it waits). The main thread schedules and draws the bar; a signal stops every
 running program and leaves the finished units for a rerun (exit status 128 + the signal)."""
 
 import os

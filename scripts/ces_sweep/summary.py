@@ -1,7 +1,7 @@
 """The summary's readable forms: summary.md (the worst cell per world or log, the pooled
 figures, every training and cell) and summary.png (per world or log, each cell's figures against
-the bar, points placed by rank so that the figure is the same every time). Both are written
-from summary.json's contents only."""
+the bar, points placed by rank so that the figure is the same every time). Both are made from
+the gathered summary (and the program's name) alone."""
 
 import os
 
