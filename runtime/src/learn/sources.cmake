@@ -9,7 +9,8 @@ target_sources(ces_runtime PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/scores.cpp          # score propagation, gradients, train() bookkeeping
   ${CMAKE_CURRENT_LIST_DIR}/shipped_kinds.cpp   # the linear and twoLayerNeuronet approximators
   ${CMAKE_CURRENT_LIST_DIR}/adam_step.cpp       # the training step: Adam's update
-  ${CMAKE_CURRENT_LIST_DIR}/weight_files.cpp    # weight files: format, checksum, save and load
+  ${CMAKE_CURRENT_LIST_DIR}/weight_files.cpp    # weight files: save and load, the weight store
+  ${CMAKE_CURRENT_LIST_DIR}/weight_file_parse.cpp # weight files: the strict read and checksum check
   ${CMAKE_CURRENT_LIST_DIR}/weights_session.cpp # --weights: load at construction, save at exit
 )
 target_link_libraries(ces_runtime PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
