@@ -13,7 +13,8 @@ add_library(ces_localization
   map_files.cpp         # occupancy_grid helpers, read_map / write_map (YAML + PGM / PNG)
   map_from_log.cpp      # map_from_log: ray-cast scans at their reference poses
   likelihood_field.cpp  # distance transform, per-cell log-likelihood table, beam selection
-  mcl_run.cpp           # a localization run on a log: plan, scores, report / trajectory / picture
+  mcl_run.cpp           # a localization run on a log: its plan and scores
+  mcl_outputs.cpp       # its report, trajectory and picture
   log_laser_robot.cpp   # the laser robot of a recorded log: the plan's steps in, estimates scored
   ros_laser_loader.cpp  # the laser robot of ROS, from libces_ros.so (dlopen)
 )
