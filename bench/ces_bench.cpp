@@ -2,6 +2,9 @@
 // the same work (std::vector and <random>), in the same binary and run. Name pairs
 // <case>_ces / <case>_baseline; scripts/bench-ratios.py prints the ratios. The mail robot's
 // control loop is in mail_loop.cpp; the baselines' shared helpers in handwritten.hpp.
+//
+// Over ~400 lines: a list of independent cases, each a pair of short functions; they share one
+// binary so that each ratio comes from one run.
 #include <ces/ces.hpp>
 #include <ces/parallel.hpp>
 #include <ces/vector_math.hpp>

@@ -25,6 +25,9 @@
 //
 // The reported time is per control cycle: each iteration's time divided by K
 // (state.SetIterationTime with UseManualTime).
+//
+// Over ~400 lines: the baseline is the whole loop of mail.ces written by hand, which is the
+// point of the comparison; it cannot be shorter than the program it stands for.
 #include <ces/ces.hpp>
 
 #include <benchmark/benchmark.h>

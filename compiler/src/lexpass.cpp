@@ -4,6 +4,8 @@
 // tokens (comments are skipped), so a `problock` inside any of them is never seen. Preprocessor
 // lines (with their continuations) are skipped as a whole: a macro whose replacement text
 // contains `problock` is not rewritten (docs/compiler.md: the keyword must be written literally).
+//
+// Over ~400 lines by a few: one pass over the token stream whose states share the lexer.
 #include <cesc/cesc.hpp>
 
 #include "problock_call.hpp"

@@ -9,6 +9,9 @@
 // sends exactly one command whenever the program waits for a reading it does not have, so the
 // simulator sees the same calls in the same order as in one process. Free-running, it steps at
 // ~rate times real time with the newest command (recording a guided run with rosbag record).
+//
+// Over ~400 lines: one class, the node's, whose members share its publishers, subscribers and
+// step state; apart, they would need a header for a single user.
 #include "convert.hpp"
 
 #include <ces/error.hpp>

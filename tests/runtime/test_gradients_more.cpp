@@ -12,6 +12,8 @@
 //     closed form from the bin probabilities; tolerance 5 standard errors of that mean (the
 //     estimator's measured spread) plus 0.5% of the largest gradient entry (the O(1/N) bias of
 //     self-normalised estimates), required of at least 95% of the parameters.
+//
+// Over ~400 lines: a list of independent gradient checks sharing one checker.
 #include "support.hpp"
 
 #include <algorithm>

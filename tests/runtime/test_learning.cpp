@@ -1,6 +1,8 @@
 // Learning through program code (spec §5): exact gradients of exact expected losses, compared
 // with finite differences to rounding, and learning tasks whose only path from the network to
 // the target goes through program code.
+//
+// Over ~400 lines: a list of independent test cases, each a gradient check or a learning task.
 #include "support.hpp"
 
 #include <algorithm>

@@ -1,5 +1,7 @@
 // The robot interface: the capital names, GETTARGET's bindings, estimates, time, the report
 // and the trace, determinism.
+//
+// Over ~400 lines: a list of independent test cases of one interface.
 #include "support.hpp"
 #include "table1_teacher.hpp"
 
