@@ -12,6 +12,7 @@ target_compile_options(ces_atomic_file PRIVATE -Wall -Wextra)
 add_library(ces_runtime
   $<TARGET_OBJECTS:ces_atomic_file>
   src/config.cpp
+  src/core/gaussian.cpp
   src/core/likelihood.cpp
   src/core/pose.cpp
   src/density.cpp

@@ -2,6 +2,7 @@
 // the public headers.
 #include <ces/engine.hpp>
 #include <ces/error.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/library.hpp>
 
 #include <Eigen/Cholesky>
@@ -98,6 +99,7 @@ prob<double> NORMAL1D(double mean, double variance) {
                                        "second argument is the variance, not the deviation)",
                                        variance));
   if (variance == 0.0) return prob<double>(mean);
+  if (detail::parametric_enabled()) return detail::normal_parametric(mean, variance);
   const double sd = std::sqrt(variance);
   const double log_norm = -0.5 * std::log(2.0 * M_PI * variance);
   return sampled_bulk(

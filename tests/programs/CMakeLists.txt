@@ -16,6 +16,11 @@ add_test(NAME "robot program: the same seed gives the same report"
          COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ces_spin> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/same_report.cmake)
 
+# A 1-D Kalman filter in plain CES stays in the Gaussian form and is the closed-form filter
+# (docs/language.md, "Parametric form"); the exit status says whether it agrees.
+add_ces_executable(ces_kalman kalman.ces)
+add_test(NAME "program: a Kalman filter of prob<double> is the closed-form filter" COMMAND ces_kalman)
+
 # Training with default settings (docs/language.md, "Function approximators"): a net trained
 # only through a branch in a problock, and a plain double computed from an expectation trained
 # with .train().

@@ -9,6 +9,7 @@
 #include <ces/error.hpp>
 #include <ces/fa.hpp>
 #include <ces/format.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/library.hpp>
 #include <ces/likelihood.hpp>
 #include <ces/multiply.hpp>

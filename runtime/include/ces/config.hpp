@@ -35,6 +35,10 @@ struct runtime_config {
   // net). Adam's usual 1e-3: at 1e-2 the mail robot's 300-pixel gesture nets overshoot and forget
   // (docs/learning.md, "Optimiser"). CES_LEARNING_RATE in the environment sets it at start-up.
   double learning_rate = 1e-3;
+  // NORMAL1D returns the Gaussian form (gaussian.hpp), exact through affine operations and
+  // multiply; off, it draws its N samples at once. CES_PARAMETRIC=0 in the environment turns it
+  // off for the whole run.
+  bool parametric = true;
 
   std::size_t effective_exact_limit() const { return exact_limit ? exact_limit : samples; }
 };

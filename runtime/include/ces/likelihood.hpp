@@ -19,6 +19,7 @@
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/learn.hpp>
 #include <ces/multiply.hpp>
 #include <ces/parallel.hpp>
@@ -86,6 +87,10 @@ void evaluate_log_likelihoods(const std::vector<T>& v, F& f, bool log_domain,
 
 template <class T, class F>
 prob<T> multiply_by_likelihood(const prob<T>& x, F& f, bool log_domain, double* log_evidence) {
+  if constexpr (std::is_same_v<T, double> &&
+                std::is_same_v<std::remove_cvref_t<F>, normal_likelihood>)
+    if (!log_domain && x.gaussian_form()) // the Kalman update (gaussian.hpp)
+      if (prob<double> r; gaussian_update(x, f, r, log_evidence)) return r;
   std::vector<double> w;
   evaluate_log_likelihoods(x.values(), f, log_domain, w);
   const double log_z = normalise_log_likelihoods(w, x.weights_or_null());

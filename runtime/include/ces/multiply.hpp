@@ -12,10 +12,12 @@
 //     densities on an adaptive grid, sampled afresh; for vector<double> and other types, a
 //     balanced mixture of x's samples weighted by y's density and y's samples weighted by x's
 //     density (as Mixture-MCL does).
+// Two Gaussians (gaussian.hpp) multiply exactly, in closed form, and the product is a Gaussian.
 // Kernel density estimates are Gaussian, Silverman's bandwidth, binned (linear in N) for double.
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/learn.hpp>
 #include <ces/observe.hpp>
 #include <ces/prob.hpp>
@@ -122,6 +124,8 @@ prob<T> multiply_by_mass(const prob<T>& x, const prob<T>& y) {
 template <class T>
 prob<T> multiply(const prob<T>& x, const prob<T>& y) {
   if constexpr (std::is_same_v<T, double>) {
+    if (x.gaussian_form() && y.gaussian_form()) // exact (gaussian.hpp)
+      if (prob<double> r; detail::gaussian_multiply(x, y, r)) return r;
     return detail::multiply_double(x, y);
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     return detail::multiply_vector(x, y);

@@ -1,6 +1,7 @@
 // The observation API (spec §1): what a program, a test or a tool can ask of a prob<T>.
 #pragma once
 
+#include <ces/gaussian.hpp>
 #include <ces/prob.hpp>
 
 #include <algorithm>
@@ -30,6 +31,8 @@ inline std::vector<double> mean(const prob<std::vector<double>>& x) {
 template <class T>
 requires std::is_arithmetic_v<T>
 double variance(const prob<T>& x) {
+  if constexpr (std::is_same_v<T, double>)
+    if (x.gaussian_form()) return detail::gaussian_variance(*x.gaussian_form()); // exact
   const double m = x.expectation();
   double s = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/learn.hpp>
 #include <ces/parallel.hpp>
 #include <ces/prob.hpp>
@@ -127,6 +128,15 @@ scores_ptr joint_scores(const std::vector<const scores_ptr*>& sources, std::size
   return total;
 }
 
+// A prob<T> OP U whose result R is double, with T double and U a plain arithmetic type: a candidate
+// for gaussian_map (gaussian.hpp) when the prob is a Gaussian.
+template <class T, class U, class R>
+inline constexpr bool gaussian_affine_v =
+    std::is_same_v<T, double>&& std::is_arithmetic_v<U>&& std::is_same_v<R, double>;
+constexpr affine_op unary_affine_of(const char* op) {
+  return op[0] == '-' ? affine_op::neg : op[0] == '+' ? affine_op::pos : affine_op::none;
+}
+
 // No vectorised form of a combine's function.
 struct no_bulk {};
 
@@ -224,6 +234,11 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     a OP b;                                                                                        \
   }                                                                                                \
   auto operator OP(const prob<T>& x, const prob<U>& y) {                                           \
+    if constexpr (detail::gaussian_affine_v<T, U,                                                  \
+                                            decltype(std::declval<T>() OP std::declval<U>())> &&   \
+                  std::is_same_v<U, double>)                                                       \
+      if (x.gaussian_form() || y.gaussian_form())                                                  \
+        if (prob<double> r; detail::gaussian_combine(x, y, #OP, r)) return r;                      \
     return detail::combine<detail::pure_operands_v<T, U>>(x, y, [](const T& a, const U& b) {       \
       CHECK;                                                                                       \
       return a OP b;                                                                               \
@@ -232,6 +247,11 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
   template <class T, class U>                                                                      \
   requires(detail::is_plain_operand_v<U> && requires(const T& a, const U& b) { a OP b; }) auto     \
   operator OP(const prob<T>& x, const U& c) {                                                      \
+    if constexpr (detail::gaussian_affine_v<T, U,                                                  \
+                                            decltype(std::declval<T>() OP std::declval<U>())>)     \
+      if (x.gaussian_form())                                                                       \
+        if (prob<double> r; detail::gaussian_map(x, detail::affine_of(#OP, true), double(c), r))   \
+          return r;                                                                                \
     return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) {                        \
       const U& b = c;                                                                              \
       CHECK;                                                                                       \
@@ -241,6 +261,11 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
   template <class T, class U>                                                                      \
   requires(detail::is_plain_operand_v<T> && requires(const T& a, const U& b) { a OP b; }) auto     \
   operator OP(const T& c, const prob<U>& y) {                                                      \
+    if constexpr (detail::gaussian_affine_v<U, T,                                                  \
+                                            decltype(std::declval<T>() OP std::declval<U>())>)     \
+      if (y.gaussian_form())                                                                       \
+        if (prob<double> r; detail::gaussian_map(y, detail::affine_of(#OP, false), double(c), r))  \
+          return r;                                                                                \
     return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) {                        \
       const T& a = c;                                                                              \
       CHECK;                                                                                       \
@@ -283,6 +308,10 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
     OP a;                                                                                          \
   }                                                                                                \
   auto operator OP(const prob<T>& x) {                                                             \
+    if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
+      if (x.gaussian_form())                                                                       \
+        if (prob<double> r; detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0, r))         \
+          return r;                                                                                \
     return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });         \
   }
 CES_DETAIL_UNARY_OPERATOR(-)

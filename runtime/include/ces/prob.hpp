@@ -22,6 +22,12 @@
 //
 // A continuous library distribution remembers its log density (detail::log_density) so that
 // multiply() can use it exactly; any operation that changes the values drops it.
+//
+// A prob<double> may also hold the parametric (Gaussian) form of the sampled state (gaussian.hpp,
+// docs/language.md "Parametric form"): exact mean and variance plus the recipe of the N samples
+// it stands for, which values() computes on first use (bit-identical to the samples the eager
+// operations would have drawn). Every observer below sees a sampled prob of N equal-weight
+// samples; mean and variance are exact.
 #pragma once
 
 #include <ces/config.hpp>
@@ -185,6 +191,13 @@ void truncate_sampled(prob<double>& x, double eps);
 void truncate_sampled(prob<std::vector<double>>& x, double eps);
 void check_truncation_eps(double eps);
 
+// The Gaussian form of a prob<double> (defined in runtime/src/core/gaussian.cpp).
+struct gaussian;
+using gaussian_ptr = std::shared_ptr<const gaussian>;
+const std::vector<double>& gaussian_values(const gaussian& g); // the N samples, computed once
+std::size_t gaussian_size(const gaussian& g);
+double gaussian_mean(const gaussian& g);
+
 } // namespace detail
 
 template <class T>
@@ -316,16 +329,36 @@ public:
     return r;
   }
 
+  // A Gaussian (gaussian.hpp): sampled, its N samples computed when values() is first called.
+  static prob from_gaussian(detail::gaussian_ptr g,
+                            detail::density_ptr<T> density = {}) requires std::same_as<T, double> {
+    prob r(raw_tag{});
+    r.exact_ = false;
+    r.gauss_ = std::move(g);
+    r.density_ = std::move(density);
+    return r;
+  }
+
   // ---- observation ----
   bool is_exact() const { return exact_; }
-  std::size_t size() const { return values_.size(); }
-  const std::vector<T>& values() const { return values_; }
+  std::size_t size() const {
+    if constexpr (std::same_as<T, double>)
+      if (gauss_) return detail::gaussian_size(*gauss_);
+    return values_.size();
+  }
+  const std::vector<T>& values() const {
+    if constexpr (std::same_as<T, double>)
+      if (gauss_) return detail::gaussian_values(*gauss_);
+    return values_;
+  }
+  // The Gaussian form (null unless this is one; see gaussian.hpp).
+  const detail::gaussian_ptr& gaussian_form() const { return gauss_; }
   // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
   const std::vector<double>& weights() const { return weights_; }
   // The weights as the sample loops take them: nullptr when all are equal.
   const double* weights_or_null() const { return weights_.empty() ? nullptr : weights_.data(); }
   double weight(std::size_t i) const {
-    return weights_.empty() ? 1.0 / static_cast<double>(values_.size()) : weights_[i];
+    return weights_.empty() ? 1.0 / static_cast<double>(size()) : weights_[i];
   }
   const detail::density_ptr<T>& density() const { return density_; }
   // Per-sample scores for learning (learn.hpp); null unless an approximator influenced this.
@@ -360,6 +393,8 @@ public:
   }
 
   double expectation() const requires std::is_arithmetic_v<T> {
+    if constexpr (std::same_as<T, double>)
+      if (gauss_) return detail::gaussian_mean(*gauss_);
     double s = 0.0;
     if (weights_.empty()) {
       for (const T& v : values_) s += static_cast<double>(v);
@@ -384,7 +419,13 @@ public:
   // ---- type-II helper (spec §3): drop the least likely eps of mass, renormalise ----
   prob& truncate(double eps) {
     detail::check_truncation_eps(eps);
-    if (eps == 0.0 || values_.size() <= 1) return *this;
+    if (eps == 0.0) return *this;
+    if constexpr (std::same_as<T, double>)
+      if (gauss_) { // truncation works on the samples
+        values_ = detail::gaussian_values(*gauss_);
+        gauss_.reset();
+      }
+    if (values_.size() <= 1) return *this;
     if (exact_) {
       std::size_t best = 0;
       for (std::size_t i = 1; i < values_.size(); ++i)
@@ -462,6 +503,7 @@ private:
   bool exact_ = true;
   detail::density_ptr<T> density_;
   detail::scores_ptr scores_;
+  detail::gaussian_ptr gauss_; // set only for prob<double>; values_ is empty while it is
 };
 
 template <class T>
