@@ -24,8 +24,8 @@
 #include <memory>
 #include <mutex>
 
-#include "../kernels.hpp"
-#include "../random.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/random.hpp"
 
 namespace ces {
 namespace detail {
