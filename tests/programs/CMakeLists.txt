@@ -20,6 +20,10 @@ add_test(NAME "robot program: the same seed gives the same report"
 # (docs/language.md, "Parametric form"); the exit status says whether it agrees.
 add_ces_executable(ces_kalman kalman.ces)
 add_test(NAME "program: a Kalman filter of prob<double> is the closed-form filter" COMMAND ces_kalman)
+# CES_PARAMETRIC=0 turns the form off: the same program then runs on samples.
+add_test(NAME "program: CES_PARAMETRIC=0 runs the Kalman filter on samples" COMMAND ces_kalman)
+set_tests_properties("program: CES_PARAMETRIC=0 runs the Kalman filter on samples" PROPERTIES
+                     ENVIRONMENT "CES_PARAMETRIC=0" PASS_REGULAR_EXPRESSION "every state Gaussian: no")
 
 # Training with default settings (docs/language.md, "Function approximators"): a net trained
 # only through a branch in a problock, and a plain double computed from an expectation trained

@@ -23,6 +23,8 @@
 
 #include <ces/prob.hpp>
 
+#include <optional>
+
 namespace ces {
 
 // Which state a prob holds: exact atoms, N samples, or the Gaussian form (which stands for N
@@ -68,15 +70,15 @@ constexpr affine_op affine_of(const char* op, bool prob_left) {
   }
 }
 
-// Each returns false (out untouched) when the result is not a Gaussian the rule can give; the
-// caller then runs the operation on samples.
+// Each returns nothing when the result is not a Gaussian the rule can give; the caller then runs
+// the operation on samples.
 // x affine c, x a Gaussian.
-bool gaussian_map(const prob<double>& x, affine_op op, double c, prob<double>& out);
+std::optional<prob<double>> gaussian_map(const prob<double>& x, affine_op op, double c);
 // x OP y for op "+", "-", "*", "/": two Gaussians (+, -), or a Gaussian and a point mass.
-bool gaussian_combine(const prob<double>& x, const prob<double>& y, const char* op,
-                      prob<double>& out);
+std::optional<prob<double>> gaussian_combine(const prob<double>& x, const prob<double>& y,
+                                             const char* op);
 // multiply(x, y) of two Gaussians: N((m1 v2 + m2 v1) / (v1 + v2), v1 v2 / (v1 + v2)).
-bool gaussian_multiply(const prob<double>& x, const prob<double>& y, prob<double>& out);
+std::optional<prob<double>> gaussian_multiply(const prob<double>& x, const prob<double>& y);
 
 } // namespace detail
 
@@ -91,9 +93,9 @@ struct normal_likelihood {
 };
 namespace detail {
 // multiply(x, f) on a Gaussian x, exactly (the Kalman update); log_evidence (optional) receives
-// log N(z; h m, h^2 v + r). False when x is not a Gaussian: likelihood.hpp reweights samples.
-bool gaussian_update(const prob<double>& x, const normal_likelihood& f, prob<double>& out,
-                     double* log_evidence);
+// log N(z; h m, h^2 v + r). Nothing when x is not a Gaussian: likelihood.hpp reweights samples.
+std::optional<prob<double>> gaussian_update(const prob<double>& x, const normal_likelihood& f,
+                                            double* log_evidence);
 } // namespace detail
 
 } // namespace ces

@@ -125,7 +125,7 @@ template <class T>
 prob<T> multiply(const prob<T>& x, const prob<T>& y) {
   if constexpr (std::is_same_v<T, double>) {
     if (x.gaussian_form() && y.gaussian_form()) // exact (gaussian.hpp)
-      if (prob<double> r; detail::gaussian_multiply(x, y, r)) return r;
+      if (auto r = detail::gaussian_multiply(x, y)) return std::move(*r);
     return detail::multiply_double(x, y);
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     return detail::multiply_vector(x, y);

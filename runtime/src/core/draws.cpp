@@ -11,6 +11,7 @@
 
 #include <algorithm>
 
+#include "core/draws.hpp"
 #include "kernels/kernels.hpp"
 #include "kernels/random.hpp"
 
@@ -54,10 +55,19 @@ void draw_uniform(double* out, std::size_t n, double a, double b) {
   });
 }
 
-void draw_normal(double* out, std::size_t n, double mean, double sd) {
+bulk_stream reserve_normal(std::size_t n) {
   const std::size_t pairs = (n + 1) / 2;
-  const kernel_set& k = kernels(); // first: a CES_ISA error leaves the stream where it was
-  const bulk_stream s = reserve_blocks(blocks_for_words(2 * std::uint64_t{pairs}));
+  (void)kernels(); // first: a CES_ISA error leaves the stream where it was
+  return reserve_blocks(blocks_for_words(2 * std::uint64_t{pairs}));
+}
+
+void draw_normal(double* out, std::size_t n, double mean, double sd) {
+  const bulk_stream s = reserve_normal(n);
+  draw_normal_on(s, out, n, mean, sd);
+}
+
+void draw_normal_on(const bulk_stream& s, double* out, std::size_t n, double mean, double sd) {
+  const kernel_set& k = kernels();
   parallel_for(n, [&](std::size_t lo, std::size_t hi) {
     std::uint64_t w[2 * tile];
     double u1[tile], u2[tile], z[2 * tile];

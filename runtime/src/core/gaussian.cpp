@@ -14,7 +14,6 @@
 #include <ces/config.hpp>
 #include <ces/error.hpp>
 #include <ces/gaussian.hpp>
-#include <ces/parallel.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,17 +22,20 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 
-#include "kernels/kernels.hpp"
-#include "kernels/random.hpp"
+#include "core/draws.hpp"
 
 namespace ces {
 namespace detail {
 
-struct gaussian {
+// A node is also the log density of N(mean, variance), which the nodes that keep a density
+// (NORMAL1D's, multiply's) hand out through an aliasing pointer: one allocation for both.
+struct gaussian final : log_density<double> {
   enum class kind : unsigned char { draw, affine, sum, difference };
   double mean = 0.0;
   double variance = 0.0;
+  double log_norm = 0.0; // -log(2 pi variance) / 2
   std::size_t n = 0;
   int depth = 0; // recipe steps below this node whose samples are not yet computed
   kind k = kind::draw;
@@ -48,55 +50,20 @@ struct gaussian {
   mutable std::once_flag once;
   mutable std::atomic<bool> ready{false};
   mutable std::vector<double> samples;
+
+  // library.cpp's NORMAL1D density, the same expression (so the same bits).
+  double operator()(const double& v) const override {
+    return log_norm - 0.5 * (v - mean) * (v - mean) / variance;
+  }
+  void evaluate(const double* v, std::size_t count, double* out) const override {
+    for (std::size_t i = 0; i < count; ++i)
+      out[i] = log_norm - 0.5 * (v[i] - mean) * (v[i] - mean) / variance;
+  }
 };
 
 namespace {
 
 constexpr int max_depth = 64;
-constexpr std::size_t tile = 256;
-
-std::uint64_t blocks_for_words(std::uint64_t words) {
-  return (words + 3) / 4;
-}
-
-// out[i] = word first_word + i of the stream s (draws.cpp's reading of a reserved stream).
-void fill_words(const bulk_stream& s, std::uint64_t first_word, std::size_t count,
-                std::uint64_t* out) {
-  const std::uint64_t first_block = first_word / 4;
-  const auto skip = static_cast<std::size_t>(first_word % 4);
-  const std::size_t blocks = (skip + count + 3) / 4;
-  if (skip == 0 && count % 4 == 0) {
-    fill_blocks(s.key, s.first_block + first_block, blocks, out);
-    return;
-  }
-  std::uint64_t words[4 * (2 * tile / 4 + 2)];
-  fill_blocks(s.key, s.first_block + first_block, blocks, words);
-  std::copy(words + skip, words + skip + count, out);
-}
-
-// draw_normal (draws.cpp) on a stream reserved earlier: the same words, the same Box-Muller
-// kernel, so the same values as the eager draw.
-void draw_normal_from(const bulk_stream& s, double* out, std::size_t n, double mean, double sd) {
-  const kernel_set& k = kernels();
-  parallel_for(n, [&](std::size_t lo, std::size_t hi) {
-    std::uint64_t w[2 * tile];
-    double u1[tile], u2[tile], z[2 * tile];
-    const std::size_t last_pair = (hi + 1) / 2;
-    for (std::size_t p = lo / 2; p < last_pair; p += tile) {
-      const std::size_t m = std::min(tile, last_pair - p);
-      fill_words(s, 2 * std::uint64_t{p}, 2 * m, w);
-      for (std::size_t i = 0; i < m; ++i) {
-        u1[i] = to_open_unit_interval(w[2 * i]);
-        u2[i] = to_unit_interval(w[2 * i + 1]);
-      }
-      const std::size_t first = 2 * p, end = first + 2 * m;
-      const bool inside = first >= lo && end <= hi;
-      k.box_muller(u1, u2, inside ? out + first : z, m, mean, sd);
-      if (!inside)
-        for (std::size_t j = std::max(first, lo); j < std::min(end, hi); ++j) out[j] = z[j - first];
-    }
-  });
-}
 
 // The sample-wise arithmetic of ops.hpp's map for each affine operation.
 double apply(affine_op op, double v, double c) {
@@ -124,7 +91,7 @@ void compute(const gaussian& g) {
   std::vector<double> out(g.n);
   switch (g.k) {
   case gaussian::kind::draw:
-    draw_normal_from(g.stream, out.data(), g.n, g.draw_mean, g.draw_sd);
+    draw_normal_on(g.stream, out.data(), g.n, g.draw_mean, g.draw_sd);
     break;
   case gaussian::kind::affine: {
     const auto& in = gaussian_values(*g.a);
@@ -165,31 +132,23 @@ bool valid(double mean, double variance) {
   return std::isfinite(mean) && std::isfinite(variance) && variance > 0.0;
 }
 
-struct normal_density final : log_density<double> {
-  double mean, variance, log_norm;
-  normal_density(double m, double v)
-      : mean(m), variance(v), log_norm(-0.5 * std::log(2.0 * M_PI * v)) {}
-  // library.cpp's NORMAL1D density, the same expression.
-  double operator()(const double& v) const override {
-    return log_norm - 0.5 * (v - mean) * (v - mean) / variance;
-  }
-  void evaluate(const double* v, std::size_t n, double* out) const override {
-    for (std::size_t i = 0; i < n; ++i)
-      out[i] = log_norm - 0.5 * (v[i] - mean) * (v[i] - mean) / variance;
-  }
-};
+// The Gaussian prob of a node that keeps its density.
+prob<double> with_density(gaussian_ptr g) {
+  density_ptr<double> d(g, static_cast<const log_density<double>*>(g.get()));
+  return prob<double>::from_gaussian(std::move(g), std::move(d));
+}
 
 // A fresh draw of N samples of N(mean, variance), its stream reserved now.
 gaussian_ptr fresh(double mean, double variance, std::size_t n) {
-  (void)kernels(); // first: a CES_ISA error leaves the stream where it was (as draw_normal)
   auto g = std::make_shared<gaussian>();
   g->mean = mean;
   g->variance = variance;
+  g->log_norm = -0.5 * std::log(2.0 * M_PI * variance);
   g->n = n;
   g->k = gaussian::kind::draw;
   g->draw_mean = mean;
   g->draw_sd = std::sqrt(variance);
-  g->stream = reserve_blocks(blocks_for_words(2 * std::uint64_t{(n + 1) / 2}));
+  g->stream = reserve_normal(n);
   return g;
 }
 
@@ -223,13 +182,12 @@ bool parametric_enabled() {
 
 prob<double> normal_parametric(double mean, double variance) {
   const std::size_t n = sample_count();
-  return prob<double>::from_gaussian(fresh(mean, variance, n),
-                                     std::make_shared<normal_density>(mean, variance));
+  return with_density(fresh(mean, variance, n));
 }
 
-bool gaussian_map(const prob<double>& x, affine_op op, double c, prob<double>& out) {
+std::optional<prob<double>> gaussian_map(const prob<double>& x, affine_op op, double c) {
   const gaussian_ptr& g = x.gaussian_form();
-  if (!g || op == affine_op::none) return false;
+  if (!g || op == affine_op::none) return std::nullopt;
   double m = g->mean, v = g->variance;
   switch (op) {
   case affine_op::add:
@@ -255,7 +213,7 @@ bool gaussian_map(const prob<double>& x, affine_op op, double c, prob<double>& o
     break;
   }
   // x * 0 is the point mass, x / 0 infinite: the samples say so as before.
-  if (!std::isfinite(c) || !valid(m, v)) return false;
+  if (!std::isfinite(c) || !valid(m, v)) return std::nullopt;
   auto r = std::make_shared<gaussian>();
   r->mean = m;
   r->variance = v;
@@ -265,23 +223,22 @@ bool gaussian_map(const prob<double>& x, affine_op op, double c, prob<double>& o
   r->c = c;
   r->a = operand(g);
   r->depth = pending_depth(r->a) + 1;
-  out = prob<double>::from_gaussian(std::move(r)); // a map drops the density, as on samples
-  return true;
+  return prob<double>::from_gaussian(std::move(r)); // a map drops the density, as on samples
 }
 
-bool gaussian_combine(const prob<double>& x, const prob<double>& y, const char* op,
-                      prob<double>& out) {
+std::optional<prob<double>> gaussian_combine(const prob<double>& x, const prob<double>& y,
+                                             const char* op) {
   const gaussian_ptr& gx = x.gaussian_form();
   const gaussian_ptr& gy = y.gaussian_form();
   if (gx && gy) {
-    if (op[1] != 0 || (op[0] != '+' && op[0] != '-')) return false;
+    if (op[1] != 0 || (op[0] != '+' && op[0] != '-')) return std::nullopt;
     // The joint-draw engine pairs two sampled sources linearly when both have N = sample_count()
     // samples: x at offset 0, y at 1 + uniform_index(N - 1) (engine.cpp's plan_samples).
     const std::size_t n = sample_count();
-    if (gx->n != n || gy->n != n || n < 2) return false;
+    if (gx->n != n || gy->n != n || n < 2) return std::nullopt;
     const double m = op[0] == '+' ? gx->mean + gy->mean : gx->mean - gy->mean;
     const double v = gx->variance + gy->variance;
-    if (!valid(m, v)) return false;
+    if (!valid(m, v)) return std::nullopt;
     auto r = std::make_shared<gaussian>();
     r->offset = static_cast<std::size_t>(1 + uniform_index(n - 1));
     r->mean = m;
@@ -291,43 +248,40 @@ bool gaussian_combine(const prob<double>& x, const prob<double>& y, const char* 
     r->a = operand(gx);
     r->b = operand(gy);
     r->depth = std::max(pending_depth(r->a), pending_depth(r->b)) + 1;
-    out = prob<double>::from_gaussian(std::move(r));
-    return true;
+    return prob<double>::from_gaussian(std::move(r));
   }
   // A point mass with a Gaussian: the engine reads the point's one value (no draw), so this is
   // the map `c op y` or `x op c`.
-  if (gx && is_point(y)) return gaussian_map(x, affine_of(op, true), y.values()[0], out);
-  if (gy && is_point(x)) return gaussian_map(y, affine_of(op, false), x.values()[0], out);
-  return false;
+  if (gx && is_point(y)) return gaussian_map(x, affine_of(op, true), y.values()[0]);
+  if (gy && is_point(x)) return gaussian_map(y, affine_of(op, false), x.values()[0]);
+  return std::nullopt;
 }
 
-bool gaussian_multiply(const prob<double>& x, const prob<double>& y, prob<double>& out) {
+std::optional<prob<double>> gaussian_multiply(const prob<double>& x, const prob<double>& y) {
   const gaussian_ptr& gx = x.gaussian_form();
   const gaussian_ptr& gy = y.gaussian_form();
-  if (!gx || !gy) return false;
+  if (!gx || !gy) return std::nullopt;
   const double s = gx->variance + gy->variance;
   const double v = gx->variance * gy->variance / s;
   const double m = (gx->mean * gy->variance + gy->mean * gx->variance) / s;
-  if (!valid(m, v)) return false;
-  out = prob<double>::from_gaussian(fresh(m, v, gx->n), std::make_shared<normal_density>(m, v));
-  return true;
+  if (!valid(m, v)) return std::nullopt;
+  return with_density(fresh(m, v, gx->n));
 }
 
-bool gaussian_update(const prob<double>& x, const normal_likelihood& f, prob<double>& out,
-                     double* log_evidence) {
+std::optional<prob<double>> gaussian_update(const prob<double>& x, const normal_likelihood& f,
+                                            double* log_evidence) {
   const gaussian_ptr& g = x.gaussian_form();
-  if (!g) return false;
+  if (!g) return std::nullopt;
   // Innovation s = h^2 P + r, gain K = P h / s.
   const double s = f.h * f.h * g->variance + f.r;
   const double gain = g->variance * f.h / s;
   const double innovation = f.z - f.h * g->mean;
   const double m = g->mean + gain * innovation;
   const double v = (1.0 - gain * f.h) * g->variance;
-  if (!valid(m, v)) return false;
+  if (!valid(m, v)) return std::nullopt;
   if (log_evidence)
     *log_evidence = -0.5 * std::log(2.0 * M_PI * s) - 0.5 * innovation * innovation / s;
-  out = prob<double>::from_gaussian(fresh(m, v, g->n), std::make_shared<normal_density>(m, v));
-  return true;
+  return with_density(fresh(m, v, g->n));
 }
 
 } // namespace detail

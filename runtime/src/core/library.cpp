@@ -21,11 +21,17 @@ namespace {
 
 constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 
-void require(bool ok, const std::string& message) {
+void require(bool ok, const char* message) {
   if (!ok) throw error(message);
 }
+// The message is formatted only when the check fails: a library call in a filter's loop (a
+// Gaussian NORMAL1D costs a few hundred nanoseconds) must not pay for fmt.
+template <class... A>
+void require(bool ok, fmt::format_string<A...> message, A&&... args) {
+  if (!ok) throw error(fmt::format(message, std::forward<A>(args)...));
+}
 void require_finite(const char* fn, const char* param, double v) {
-  require(std::isfinite(v), fmt::format("{}: {} = {} must be a finite number", fn, param, v));
+  require(std::isfinite(v), "{}: {} = {} must be a finite number", fn, param, v);
 }
 
 template <class F>
@@ -86,7 +92,7 @@ double log_binomial_pmf(int n, double p, int k) {
 prob<double> UNIFORM1D(double a, double b) {
   require_finite("UNIFORM1D", "a", a);
   require_finite("UNIFORM1D", "b", b);
-  require(b > a, fmt::format("UNIFORM1D(a, b): b = {} must be greater than a = {}", b, a));
+  require(b > a, "UNIFORM1D(a, b): b = {} must be greater than a = {}", b, a);
   const double log_p = -std::log(b - a);
   return sampled_bulk([a, b](double* out, std::size_t n) { detail::draw_uniform(out, n, a, b); },
                       [a, b, log_p](double v) { return v >= a && v <= b ? log_p : neg_inf; });
@@ -95,9 +101,10 @@ prob<double> UNIFORM1D(double a, double b) {
 prob<double> NORMAL1D(double mean, double variance) {
   require_finite("NORMAL1D", "mean", mean);
   require_finite("NORMAL1D", "variance", variance);
-  require(variance >= 0.0, fmt::format("NORMAL1D(mean, variance): variance = {} is negative (the "
-                                       "second argument is the variance, not the deviation)",
-                                       variance));
+  require(variance >= 0.0,
+          "NORMAL1D(mean, variance): variance = {} is negative (the "
+          "second argument is the variance, not the deviation)",
+          variance);
   if (variance == 0.0) return prob<double>(mean);
   if (detail::parametric_enabled()) return detail::normal_parametric(mean, variance);
   const double sd = std::sqrt(variance);
@@ -110,12 +117,12 @@ prob<double> NORMAL1D(double mean, double variance) {
 }
 
 prob<int> BERNOULLI(double p) {
-  require(p >= 0.0 && p <= 1.0, fmt::format("BERNOULLI(p): p = {} is outside [0, 1]", p));
+  require(p >= 0.0 && p <= 1.0, "BERNOULLI(p): p = {} is outside [0, 1]", p);
   return prob<int>::from_weighted_atoms({0, 1}, {1.0 - p, p});
 }
 
 prob<int> UNIFORMINT(int a, int b) {
-  require(b >= a, fmt::format("UNIFORMINT(a, b): b = {} is less than a = {}", b, a));
+  require(b >= a, "UNIFORMINT(a, b): b = {} is less than a = {}", b, a);
   const long long count = static_cast<long long>(b) - a + 1;
   if (static_cast<unsigned long long>(count) <= config().effective_exact_limit()) {
     std::vector<int> v(static_cast<std::size_t>(count));
@@ -130,7 +137,7 @@ prob<int> UNIFORMINT(int a, int b) {
 
 prob<double> EXPONENTIAL(double rate) {
   require(std::isfinite(rate) && rate > 0.0,
-          fmt::format("EXPONENTIAL(rate): rate = {} must be a finite number > 0", rate));
+          "EXPONENTIAL(rate): rate = {} must be a finite number > 0", rate);
   const double log_rate = std::log(rate);
   return sampled_bulk(
       [rate](double* out, std::size_t n) { detail::draw_exponential(out, n, rate); },
@@ -139,9 +146,9 @@ prob<double> EXPONENTIAL(double rate) {
 
 prob<double> GAMMA(double shape, double scale) {
   require(std::isfinite(shape) && shape > 0.0,
-          fmt::format("GAMMA(shape, scale): shape = {} must be a finite number > 0", shape));
+          "GAMMA(shape, scale): shape = {} must be a finite number > 0", shape);
   require(std::isfinite(scale) && scale > 0.0,
-          fmt::format("GAMMA(shape, scale): scale = {} must be a finite number > 0", scale));
+          "GAMMA(shape, scale): scale = {} must be a finite number > 0", scale);
   const double log_norm = -std::lgamma(shape) - shape * std::log(scale);
   return sampled_continuous(
       std::gamma_distribution<double>(shape, scale), [shape, scale, log_norm](double v) {
@@ -150,10 +157,8 @@ prob<double> GAMMA(double shape, double scale) {
 }
 
 prob<double> BETA(double a, double b) {
-  require(std::isfinite(a) && a > 0.0,
-          fmt::format("BETA(a, b): a = {} must be a finite number > 0", a));
-  require(std::isfinite(b) && b > 0.0,
-          fmt::format("BETA(a, b): b = {} must be a finite number > 0", b));
+  require(std::isfinite(a) && a > 0.0, "BETA(a, b): a = {} must be a finite number > 0", a);
+  require(std::isfinite(b) && b > 0.0, "BETA(a, b): b = {} must be a finite number > 0", b);
   // X / (X + Y) with X ~ Gamma(a), Y ~ Gamma(b) is Beta(a, b).
   struct beta_dist {
     std::gamma_distribution<double> x, y;
@@ -173,7 +178,7 @@ prob<double> BETA(double a, double b) {
 
 prob<int> POISSON(double mean) {
   require(std::isfinite(mean) && mean >= 0.0,
-          fmt::format("POISSON(mean): mean = {} must be a finite number >= 0", mean));
+          "POISSON(mean): mean = {} must be a finite number >= 0", mean);
   if (mean == 0.0) return prob<int>(0);
   return sampled_discrete(std::poisson_distribution<int>(mean), [mean](int k) {
     return k >= 0 ? k * std::log(mean) - mean - std::lgamma(k + 1.0) : neg_inf;
@@ -181,8 +186,8 @@ prob<int> POISSON(double mean) {
 }
 
 prob<int> BINOMIAL(int n, double p) {
-  require(n >= 0, fmt::format("BINOMIAL(n, p): n = {} is negative", n));
-  require(p >= 0.0 && p <= 1.0, fmt::format("BINOMIAL(n, p): p = {} is outside [0, 1]", p));
+  require(n >= 0, "BINOMIAL(n, p): n = {} is negative", n);
+  require(p >= 0.0 && p <= 1.0, "BINOMIAL(n, p): p = {} is outside [0, 1]", p);
   if (p == 0.0) return prob<int>(0);
   if (p == 1.0) return prob<int>(n);
   if (static_cast<std::size_t>(n) + 1 <= config().effective_exact_limit()) {
@@ -203,8 +208,7 @@ prob<int> CATEGORICAL(const std::vector<double>& weights) {
   double sum = 0.0;
   for (std::size_t i = 0; i < weights.size(); ++i) {
     require(std::isfinite(weights[i]) && weights[i] >= 0.0,
-            fmt::format("CATEGORICAL: weight {} of category {} is not a finite number >= 0",
-                        weights[i], i));
+            "CATEGORICAL: weight {} of category {} is not a finite number >= 0", weights[i], i);
     sum += weights[i];
   }
   require(sum > 0.0, "CATEGORICAL: the weights sum to 0");
@@ -235,15 +239,13 @@ prob<std::vector<double>> NORMALND(const std::vector<double>& mean,
                                    const std::vector<std::vector<double>>& covariance) {
   const std::size_t d = mean.size();
   require(d > 0, "NORMALND: the mean is empty");
-  require(covariance.size() == d,
-          fmt::format("NORMALND: the covariance has {} rows for a mean of size {}",
-                      covariance.size(), d));
+  require(covariance.size() == d, "NORMALND: the covariance has {} rows for a mean of size {}",
+          covariance.size(), d);
   Eigen::MatrixXd cov(d, d);
   for (std::size_t i = 0; i < d; ++i) {
     require_finite("NORMALND", "mean element", mean[i]);
-    require(covariance[i].size() == d,
-            fmt::format("NORMALND: covariance row {} has {} entries, not {}", i,
-                        covariance[i].size(), d));
+    require(covariance[i].size() == d, "NORMALND: covariance row {} has {} entries, not {}", i,
+            covariance[i].size(), d);
     for (std::size_t j = 0; j < d; ++j) {
       require_finite("NORMALND", "covariance entry", covariance[i][j]);
       cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = covariance[i][j];
@@ -266,8 +268,8 @@ prob<std::vector<double>> NORMALND(const std::vector<double>& mean,
     // Singular but positive semi-definite: sample through the eigen decomposition; no density.
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
     require(eig.eigenvalues().minCoeff() >= -1e-12 * scale,
-            fmt::format("NORMALND: the covariance is not positive semi-definite (eigenvalue {})",
-                        eig.eigenvalues().minCoeff()));
+            "NORMALND: the covariance is not positive semi-definite (eigenvalue {})",
+            eig.eigenvalues().minCoeff());
     factor = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   }
   const std::size_t n = detail::sample_count();
