@@ -97,7 +97,9 @@ def main():
         check(path, PUBLIC[path.name], f"<ces/{path.name}>")
     for top in OUTSIDE:
         for path in sorted((root / top).rglob("*")) if (root / top).is_dir() else []:
-            if path.suffix not in SOURCES or not path.is_file() or "build" in path.parts:
+            # a build tree inside the checked tree is skipped (not one the tree itself sits in)
+            in_build = "build" in path.relative_to(root).parts
+            if path.suffix not in SOURCES or not path.is_file() or in_build:
                 continue
             for number, kind, name in includes(path):
                 if kind != '"':
