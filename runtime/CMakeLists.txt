@@ -28,6 +28,7 @@ add_library(ces_runtime
   src/core/density_nd.cpp
   src/core/draws.cpp
   src/core/engine.cpp
+  src/core/gaussian.cpp
   src/core/library.cpp
   src/core/likelihood.cpp
   src/core/multiply.cpp

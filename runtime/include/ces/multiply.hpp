@@ -12,12 +12,14 @@
 //     densities on an adaptive grid, sampled afresh; for vector<double> and other types, a
 //     balanced mixture of x's samples weighted by y's density and y's samples weighted by x's
 //     density (as Mixture-MCL does).
+// Two Gaussians (gaussian.hpp) multiply exactly, in closed form, and the product is a Gaussian.
 // Kernel density estimates are Gaussian, Silverman's bandwidth, binned (linear in N) for double.
 // For double and vector<double> one dispatcher (runtime/src/core/multiply.cpp) picks the
 // strategy, each in a file of its own (runtime/src/core/multiply_strategies.hpp lists them).
 #pragma once
 
 #include <ces/engine.hpp>
+#include <ces/gaussian.hpp>
 #include <ces/learn.hpp>
 #include <ces/observe.hpp>
 #include <ces/prob.hpp>

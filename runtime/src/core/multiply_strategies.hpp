@@ -2,6 +2,7 @@
 // in a file of its own, and what they share. The dispatcher (multiply.cpp) picks one by the
 // operands' forms; a strategy that finds the reweighting collapsed hands over to a fallback
 // (multiply_fallback.cpp) itself, so a call goes down this list and never back up:
+//   Gaussian x Gaussian gaussian_multiply (gaussian.cpp): the closed-form product
 //   exact x exact       multiply_by_mass (ces/multiply.hpp, shared with types without a density)
 //   exact x any         multiply_exact.cpp     the atoms weighted by the other side's density
 //   sampled x sampled   multiply_reweight.cpp  x's samples reweighted by y's own density or by
