@@ -36,6 +36,7 @@ add_library(cesc_lib STATIC
   src/sema/effects.cpp
   src/sema/train_rewrite.cpp
   src/sema/fa_names.cpp
+  src/sema/replay_points.cpp
   src/sema/diagnostics.cpp
   src/translate.cpp
 )

@@ -23,6 +23,8 @@ add_library(ces_runtime
   src/parallel.cpp
   src/prob.cpp
   src/program.cpp
+  src/shell/replay.cpp
+  src/shell/snapshot_file.cpp
   src/ros_loader.cpp
   src/vector_math.cpp
 )
@@ -78,6 +80,9 @@ install(TARGETS ces_runtime EXPORT CESTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ces DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# gdb's pretty printer for ces::prob<T> (docs/debugging.md): `source` it in gdb.
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/share/ces/gdb/ces_printers.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ces/gdb)
 
 # The parts of the runtime in their own folders add their sources here.
 include("${CMAKE_CURRENT_SOURCE_DIR}/src/sim/sources.cmake")

@@ -109,6 +109,11 @@ if(TARGET cesc)
   add_subdirectory(programs)
 endif()
 
+# Replaying a run to a cycle, and gdb at the replay's stop (docs/debugging.md).
+if(TARGET cesc)
+  add_subdirectory(replay)
+endif()
+
 # The ROS backend (docs/ros.md): conversions everywhere, the ROS runs when ROS is installed.
 add_subdirectory(ros)
 

@@ -44,6 +44,7 @@ struct SemaInput {
   std::string virtualPath;       // absolute path of the in-memory C++ file
   std::vector<std::string> args; // compiler arguments (without the file)
   std::vector<BlockSite> blocks;
+  std::string userMain; // the name the program's main was given (its loop gets the replay point)
 };
 
 struct SemaOutput {

@@ -120,6 +120,7 @@ Result translate(const std::string& displayName, const std::string& fullPath,
     }
     return blocks;
   };
+  si.userMain = opt.entry.empty() ? std::string(kUserMain) : opt.entry;
   si.blocks = sites(first);
   SemaOutput so = analyze(si);
   res.diagnostics.insert(res.diagnostics.end(), so.diagnostics.begin(), so.diagnostics.end());

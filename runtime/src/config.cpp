@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
@@ -14,6 +15,7 @@
 #include <limits>
 #include <string>
 
+#include "core/engine_snapshot.hpp"
 #include "random.hpp"
 
 namespace ces {
@@ -165,6 +167,30 @@ double standard_normal() {
   s.spare_normal = r * std::sin(angle);
   s.has_spare_normal = true;
   return r * std::cos(angle);
+}
+
+void save_engine_state(std::string& out) {
+  const engine_state& s = state();
+  const runtime_config& c = config();
+  auto put = [&](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(s.seed), put(s.next_block), put(s.words), put(s.word_index), put(s.spare_normal);
+  put(s.has_spare_normal);
+  put(c.samples), put(c.exact_limit), put(c.resample_ess), put(c.multiply_min_ess);
+  put(c.standardize_inputs), put(c.learning_rate);
+}
+
+void load_engine_state(std::string_view& in) {
+  engine_state& s = state();
+  runtime_config& c = config();
+  auto get = [&](auto& v) {
+    if (in.size() < sizeof v) throw error("a snapshot's engine state is truncated");
+    std::memcpy(&v, in.data(), sizeof v);
+    in.remove_prefix(sizeof v);
+  };
+  get(s.seed), get(s.next_block), get(s.words), get(s.word_index), get(s.spare_normal);
+  get(s.has_spare_normal);
+  get(c.samples), get(c.exact_limit), get(c.resample_ess), get(c.multiply_min_ess);
+  get(c.standardize_inputs), get(c.learning_rate);
 }
 
 } // namespace detail

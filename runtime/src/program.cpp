@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "shell/replay.hpp"
+
 namespace ces {
 namespace {
 
@@ -31,6 +33,11 @@ bool& training_flag() {
 std::string& weights_path() {
   static std::string p;
   return p;
+}
+
+detail::replay_settings& replay_flags() {
+  static detail::replay_settings r;
+  return r;
 }
 
 std::vector<detail::flag_entry>& program_flags() {
@@ -100,6 +107,16 @@ int parse_flags(int argc, char** argv) {
                  "with --robot ros: a ROS remapping or private parameter, e.g. sonar:=/b21/sonar "
                  "or _timeout:=5 (repeatable)")
       ->allow_extra_args(false);
+  detail::replay_settings& rs = replay_flags();
+  rs = detail::replay_settings{};
+  app.add_option("--snapshots", rs.record_dir,
+                 "record snapshots of the run into DIR, for --replay (docs/debugging.md)");
+  app.add_option("--snapshot-every", rs.every, "cycles between two snapshots")
+      ->capture_default_str();
+  app.add_option("--replay", rs.replay_dir,
+                 "replay the run recorded in DIR from its latest snapshot before --stop-at");
+  app.add_option("--stop-at", rs.stop_at,
+                 "stop at this cycle (N) or simulated time (Ns, Nm, Nh): ces::replay_stop()");
   std::vector<std::pair<CLI::Option*, bool*>> given;
   for (const detail::flag_entry& f : program_flags()) {
     CLI::Option* o = nullptr;
@@ -150,6 +167,15 @@ int parse_flags(int argc, char** argv) {
     return 2;
   }
   rc.node_name = name;
+  rs.program = name;
+  rs.args = program_args();
+  rs.weights_path = weights_path();
+  rs.time_limit = time_limit;
+  if (const std::string bad = detail::check_replay_flags(rs, train); !bad.empty()) {
+    std::fprintf(stderr, "%s: error: %s (see %s --help)\n", name.c_str(), bad.c_str(),
+                 name.c_str());
+    return 2;
+  }
   return 0;
 }
 
@@ -157,16 +183,32 @@ int parse_flags(int argc, char** argv) {
 // time is used up, then writes its report and trace), weights out.
 // A robot fault (the robot, not the program, failed) keeps what was learnt until then: the
 // weights are saved as at a clean end before the fault ends the program.
+// The program failed: its error is the one to report, not a failure to write the digests.
+void finish_replay_quietly() {
+  try {
+    detail::finish_replay(true);
+  } catch (const std::exception&) {
+  }
+}
+
+// A recording or a replay (docs/debugging.md) is set up once the weights are in and finished
+// (the recording's digests written) also when the program fails.
 int run_lifecycle(const std::function<int()>& body) {
   if (!weights_path().empty()) use_weights_file(weights_path());
+  detail::start_replay(replay_flags());
   int status = 0;
   try {
     status = run_robot_program(body);
   } catch (const robot_fault&) {
     finish_weights();
+    finish_replay_quietly();
+    throw;
+  } catch (...) {
+    finish_replay_quietly();
     throw;
   }
   finish_weights();
+  detail::finish_replay(false);
   return status;
 }
 

@@ -9,6 +9,7 @@
 //   effects.cpp          the Scan of a lifted statement: what it reads, writes and calls
 //   train_rewrite.cpp    `x.train(t)` on a local double: x becomes ces::tracked_double
 //   fa_names.cpp         fa<In, Out> declarations get their variable's name
+//   replay_points.cpp    the main loop's body starts by registering the variables in scope
 //   diagnostics.cpp      Clang's diagnostics and the Analyzer's, merged at .ces locations
 #pragma once
 
@@ -118,6 +119,9 @@ public:
   // ---- fa names (fa_names.cpp) ----
   bool VisitVarDecl(clang::VarDecl* v);
 
+  // ---- the replay point (replay_points.cpp) ----
+  bool VisitFunctionDecl(clang::FunctionDecl* fd);
+
 private:
   // problock_checks.cpp
   void leave(clang::SourceLocation at, const std::string& kw);
@@ -128,6 +132,10 @@ private:
   void insideBlock(const clang::Expr* cond, const clang::Expr* pe, const char* kw);
   void loopCondition(clang::Expr* cond, const char* kw);
   void lift(clang::IfStmt* s);
+  // replay_points.cpp
+  bool registrable(const clang::VarDecl* v) const;
+  std::string registration(const clang::VarDecl* v) const;
+  void replayPoint(const clang::FunctionDecl* fd);
   // train_rewrite.cpp
   bool replace(std::size_t gb, std::size_t ge, std::string text);
   void label(const clang::Expr* a);

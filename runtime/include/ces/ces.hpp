@@ -18,6 +18,7 @@
 #include <ces/prob.hpp>
 #include <ces/problock.hpp>
 #include <ces/program.hpp>
+#include <ces/replay.hpp>
 #include <ces/robot.hpp>
 #include <ces/tracked.hpp>
 #include <ces/train.hpp>

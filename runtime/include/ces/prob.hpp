@@ -180,6 +180,9 @@ template <class T>
 void train_value(const prob<T>& x, const T& target, const char* label);
 
 template <class T>
+struct prob_access;
+
+template <class T>
 void truncate_sampled(prob<T>& x, double eps);
 void truncate_sampled(prob<double>& x, double eps);
 void truncate_sampled(prob<std::vector<double>>& x, double eps);
@@ -456,6 +459,7 @@ private:
 
   template <class U>
   friend class prob;
+  friend struct detail::prob_access<T>; // snapshots of a replayable run (replay.hpp)
 
   std::vector<T> values_;
   std::vector<double> weights_;

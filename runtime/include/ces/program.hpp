@@ -13,6 +13,8 @@
 //   --weights F   approximators' parameters: loaded at start, saved at the end of a --train run
 //   --trace F     every simulator cycle as JSON lines (docs/simulator.md)
 //   --report F    the run's report, one JSON object (spec §6 keys)
+//   --snapshots DIR, --snapshot-every N, --replay DIR, --stop-at CYCLE|TIMEs
+//                 record a run's snapshots, replay it to a cycle (docs/debugging.md, replay.hpp)
 // and the program's own flags (program_flag below).
 #pragma once
 

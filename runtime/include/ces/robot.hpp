@@ -130,6 +130,16 @@ public:
   virtual void note_unattributed_train() {}
   // The run is over: write the report and the trace. Called once by ces::finish_run().
   virtual void finish() {}
+
+  // Snapshots of a replayable run (ces/replay.hpp, docs/debugging.md): the robot's whole state
+  // appended to `out` as bytes, and restored from them (consumed from `in`). `digest`: only
+  // what the run's course depends on (not measurements such as the process's memory), for the
+  // per-cycle check of a replay. A robot that does not override them cannot be replayed
+  // (ces::error).
+  virtual void save_state(std::string& out, bool digest) const;
+  virtual void load_state(std::string_view& in);
+  // A replay stopped: the cycle in progress is not part of the replayed run's trace.
+  virtual void stop_replay() {}
 };
 
 // The robot the capital names talk to. The first call creates the default simulator from

@@ -219,6 +219,9 @@ public:
   void note_trace_values(std::string_view name, std::span<const double> values) override;
   void note_unattributed_train() override;
   void finish() override;
+  void save_state(std::string& out, bool digest) const override; // sim_snapshot.cpp
+  void load_state(std::string_view& in) override;
+  void stop_replay() override;
 
   // ---- inspection and control for tests, tools and benchmarks ----
   const world& get_world() const;

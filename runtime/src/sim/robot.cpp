@@ -13,12 +13,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <optional>
 #include <string>
 
 #include "../atomic_file.hpp"
+#include "../robot/robot_snapshot.hpp"
 
 namespace ces {
 
@@ -292,6 +294,34 @@ void record_train(std::span<const double> values, std::span<const double> weight
 void trace_values(std::string_view name, std::span<const double> values) {
   if (has_robot()) current_robot().note_trace_values(name, values);
 }
+
+void robot::save_state(std::string&, bool) const {
+  throw error("this robot cannot record snapshots: only the simulator can be replayed");
+}
+void robot::load_state(std::string_view&) {
+  throw error("this robot cannot restore snapshots: only the simulator can be replayed");
+}
+
+namespace detail {
+void save_robot_layer(std::string& out) {
+  const std::uint64_t n = handouts().size();
+  out.append(reinterpret_cast<const char*>(&n), sizeof n);
+  for (const handout& h : handouts()) out.append(reinterpret_cast<const char*>(&h), sizeof h);
+}
+void load_robot_layer(std::string_view& in) {
+  std::uint64_t n = 0;
+  if (in.size() < sizeof n) throw error("a snapshot's target hand-outs are truncated");
+  std::memcpy(&n, in.data(), sizeof n);
+  in.remove_prefix(sizeof n);
+  if (n > max_handouts || in.size() < n * sizeof(handout))
+    throw error("a snapshot's target hand-outs are truncated");
+  handouts().resize(n);
+  for (handout& h : handouts()) {
+    std::memcpy(&h, in.data(), sizeof h);
+    in.remove_prefix(sizeof h);
+  }
+}
+} // namespace detail
 
 std::string finish_run() {
   std::unique_ptr<robot>& r = robot_slot();

@@ -10,6 +10,7 @@
 //   people_and_dispatcher.cpp   people in the corridor, the person at home and the mail
 //   trace_and_report.cpp        the trace (JSON lines), the report, the estimates' errors
 //   process_memory.cpp          the hourly memory figures of a soak run
+//   sim_snapshot.cpp            the whole state as bytes, for a replayable run's snapshots
 // Random draws come only from the engines here (sim_random.hpp), one per stream, so that what
 // one part draws never shifts another part's draws.
 #pragma once
@@ -281,6 +282,10 @@ struct simulator::impl {
   }
   void finish();
   std::string report() const;
+
+  // ---- snapshots of a replayable run (sim_snapshot.cpp) ----
+  void save_state(std::string& out, bool digest) const;
+  void load_state(std::string_view& in);
 };
 
 // ---- process_memory.cpp ----

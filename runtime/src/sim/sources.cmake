@@ -17,6 +17,7 @@ target_sources(ces_runtime PRIVATE
   "${CMAKE_CURRENT_LIST_DIR}/people_and_dispatcher.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/process_memory.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/robot.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/sim_snapshot.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/simulator.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/trace_and_report.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/world.cpp"

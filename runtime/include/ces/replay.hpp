@@ -1,0 +1,216 @@
+// Replaying a run (docs/debugging.md, "Replaying a run").
+//
+// Design overview
+// ---------------
+// cesc finds a CES program's main loop (the first top-level `for (;;)` / `while (true)` of its
+// main, else its first top-level loop) and puts one call at the top of the loop's body:
+//
+//   ::ces::replay_point({::ces::detail::snapshot_of("alpha", "prob<double>", alpha), ...});
+//
+// listing every variable in scope there: main's locals declared before the loop, the loop's own
+// init variables and the file's non-const globals. A run without the replay flags pays one
+// branch per cycle. A recording run (--snapshots DIR) writes, every --snapshot-every N cycles,
+// the whole state the rest of the run depends on: the runtime's random engine and configuration,
+// the robot's state and these variables; and per cycle a digest of the engine's and the robot's
+// state. A replay (--replay DIR --stop-at CYCLE|TIMEs) runs the program's initialisation again
+// (deterministic: the same seed and flags), restores the latest snapshot at or before the stop at
+// the first loop top, checks every later cycle's digest against the recorded one (refusing with
+// ces::error where they differ) and calls replay_stop() at the stop, then ends the run cleanly.
+// A cycle is one pass through the top of the main loop, counted from 0.
+//
+// What a variable's snapshot holds (snapshot_of): a prob<T> its values, weights and state
+// (T arithmetic or std::vector of arithmetic); std::vector of arithmetic and std::string their
+// elements; a trivially copyable value its bytes (cesc sends a type with pointers to
+// snapshot_unsupported instead: an address is not state); an fa<> nothing, because outside
+// training its parameters are the weight file's (training runs cannot be recorded). Anything
+// else is unsupported: a run asked to record or replay it fails before the program starts its
+// loop, naming the variable.
+#pragma once
+
+#include <ces/prob.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+namespace ces {
+
+template <class In, class Out>
+class fa;
+
+// Called once, never inlined, when a replay reaches its --stop-at cycle: in gdb,
+// `break ces::replay_stop`, then `up` is the top of the main loop in the .ces file.
+void replay_stop();
+
+namespace detail {
+
+// prob<T>'s representation, for snapshots only (a friend of prob<T>).
+template <class T>
+struct prob_access {
+  static std::vector<T>& values(prob<T>& p) { return p.values_; }
+  static std::vector<double>& weights(prob<T>& p) { return p.weights_; }
+  static bool& exact(prob<T>& p) { return p.exact_; }
+  static bool plain(const prob<T>& p) { return !p.density_ && !p.scores_; }
+};
+
+inline void put_raw(std::string& out, const void* p, std::size_t n) {
+  out.append(static_cast<const char*>(p), n);
+}
+// Throws ces::error when `in` holds fewer than n bytes (replay.cpp).
+void get_raw(std::string_view& in, void* p, std::size_t n);
+
+template <class T>
+inline constexpr bool is_arithmetic_vector_v = false;
+template <class T>
+inline constexpr bool is_arithmetic_vector_v<std::vector<T>> = std::is_arithmetic_v<T>;
+
+// A value of T in a snapshot: arithmetic (raw bytes) or a std::vector of arithmetic.
+template <class T>
+inline constexpr bool snapshot_value_v = std::is_arithmetic_v<T> || is_arithmetic_vector_v<T>;
+
+template <class T>
+void put_value(std::string& out, const T& v) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    put_raw(out, &v, sizeof v);
+  } else {
+    const std::uint64_t n = v.size();
+    put_raw(out, &n, sizeof n);
+    put_raw(out, v.data(), n * sizeof(typename T::value_type));
+  }
+}
+template <class T>
+void get_value(std::string_view& in, T& v) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    get_raw(in, &v, sizeof v);
+  } else {
+    std::uint64_t n = 0;
+    get_raw(in, &n, sizeof n);
+    if (n > in.size() / sizeof(typename T::value_type)) get_raw(in, nullptr, in.size() + 1);
+    v.resize(n);
+    get_raw(in, v.data(), n * sizeof(typename T::value_type));
+  }
+}
+
+// One variable of the main loop, as cesc registers it.
+struct snapshot_var {
+  const char* name;
+  const char* type; // as cesc spells it; a snapshot's variables must match by name and type
+  void* address;
+  // Appends the variable's state; false when it cannot be saved at this cycle (a prob<> that
+  // still carries a library distribution's density: the snapshot waits for a later cycle).
+  bool (*save)(const void* var, std::string& out);
+  // Restores what `save` wrote, consuming it from `in`.
+  void (*load)(void* var, std::string_view& in);
+  bool supported; // false: a run cannot record or replay this variable
+};
+
+template <class T>
+struct snapshot_io {
+  static constexpr bool supported = std::is_trivially_copyable_v<T> || snapshot_value_v<T> ||
+                                    std::is_same_v<T, std::string>;
+  static bool save(const void* p, std::string& out) {
+    const T& v = *static_cast<const T*>(p);
+    if constexpr (std::is_same_v<T, std::string>) {
+      put_value(out, std::vector<char>(v.begin(), v.end()));
+    } else if constexpr (is_arithmetic_vector_v<T>) {
+      put_value(out, v);
+    } else if constexpr (std::is_trivially_copyable_v<T>) {
+      put_raw(out, &v, sizeof v);
+    }
+    return true;
+  }
+  static void load(void* p, std::string_view& in) {
+    T& v = *static_cast<T*>(p);
+    if constexpr (std::is_same_v<T, std::string>) {
+      std::vector<char> c;
+      get_value(in, c);
+      v.assign(c.begin(), c.end());
+    } else if constexpr (is_arithmetic_vector_v<T>) {
+      get_value(in, v);
+    } else if constexpr (std::is_trivially_copyable_v<T>) {
+      get_raw(in, &v, sizeof v);
+    }
+  }
+};
+
+template <class T>
+struct snapshot_io<prob<T>> {
+  static constexpr bool supported = snapshot_value_v<T>;
+  static bool save(const void* p, std::string& out) {
+    auto& x = *const_cast<prob<T>*>(static_cast<const prob<T>*>(p));
+    if constexpr (snapshot_value_v<T>) {
+      if (!prob_access<T>::plain(x)) return false;
+      const char exact = prob_access<T>::exact(x) ? 1 : 0;
+      put_raw(out, &exact, 1);
+      const std::vector<T>& values = prob_access<T>::values(x);
+      const std::uint64_t n = values.size();
+      put_raw(out, &n, sizeof n);
+      for (const T& v : values) put_value(out, v);
+      put_value(out, prob_access<T>::weights(x));
+    }
+    return true;
+  }
+  static void load(void* p, std::string_view& in) {
+    if constexpr (snapshot_value_v<T>) {
+      prob<T> x; // a point mass: no density, no scores
+      char exact = 0;
+      get_raw(in, &exact, 1);
+      prob_access<T>::exact(x) = exact != 0;
+      std::uint64_t n = 0;
+      get_raw(in, &n, sizeof n);
+      if (n == 0 || n > in.size()) get_raw(in, nullptr, in.size() + 1);
+      std::vector<T>& values = prob_access<T>::values(x);
+      values.resize(n);
+      for (T& v : values) get_value(in, v);
+      get_value(in, prob_access<T>::weights(x));
+      *static_cast<prob<T>*>(p) = std::move(x);
+    }
+  }
+};
+
+// Outside training an approximator's parameters are the weight file's (or its seeded start):
+// the replay has them already.
+template <class In, class Out>
+struct snapshot_io<fa<In, Out>> {
+  static constexpr bool supported = true;
+  static bool save(const void*, std::string&) { return true; }
+  static void load(void*, std::string_view&) {}
+};
+
+template <class T>
+snapshot_var snapshot_of(const char* name, const char* type, T& v) {
+  using U = std::remove_cv_t<T>;
+  using io = snapshot_io<U>;
+  return {name, type, const_cast<U*>(&v), &io::save, &io::load, io::supported};
+}
+// A variable cesc knows cannot be saved (a trivially copyable type that holds a pointer).
+template <class T>
+snapshot_var snapshot_unsupported(const char* name, const char* type, T& v) {
+  return {name, type, const_cast<void*>(static_cast<const void*>(&v)), nullptr, nullptr, false};
+}
+
+// True while the run records snapshots or replays (set before the program runs).
+extern bool replay_on;
+// One loop top (replay.cpp): records, restores or checks; true at the replay's stop.
+bool replay_step(const snapshot_var* vars, std::size_t count);
+// Ends the run after the stop (the robot writes its trace and report up to the stop).
+[[noreturn]] void end_replay();
+
+} // namespace detail
+
+// The top of the main loop's body (cesc inserts it; a hand-written C++ program may call it).
+[[gnu::always_inline]] inline void replay_point(std::initializer_list<detail::snapshot_var> vars) {
+  if (detail::replay_on) [[unlikely]] {
+    if (detail::replay_step(vars.begin(), vars.size())) {
+      replay_stop();
+      detail::end_replay();
+    }
+  }
+}
+
+} // namespace ces

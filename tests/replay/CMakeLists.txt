@@ -1,0 +1,28 @@
+# Replaying a run (docs/debugging.md, "Replaying a run"): snapshots recorded, a replay to a cycle
+# or a time reproducing the recorded output exactly, bad snapshot directories refused, and a gdb
+# session stopped at the replay's stop printing a prob<> through the installed printer.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+
+# -g -O0: the gdb test prints the program's variables.
+add_ces_executable(ces_replay_small replay_small.ces)
+target_compile_options(ces_replay_small PRIVATE -g -O0)
+
+add_test(NAME "replay: a small program replayed to a cycle prints the recorded lines; bad snapshots are refused"
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_runs.py small
+                 $<TARGET_FILE:ces_replay_small> ${CMAKE_CURRENT_BINARY_DIR}/small)
+
+find_program(CES_GDB gdb)
+if(CES_GDB)
+  add_test(NAME "replay: gdb stops a replay in the .ces file and prints a prob<> with the CES printer"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_gdb.py ${CES_GDB}
+                   $<TARGET_FILE:ces_replay_small> ${PROJECT_SOURCE_DIR}/runtime/share/ces/gdb/ces_printers.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/gdb)
+endif()
+
+if(TARGET mail)
+  add_test(NAME "replay: the mail robot replayed to a cycle and to a time writes the recorded trace rows"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_runs.py mail
+                   $<TARGET_FILE:mail> ${CMAKE_CURRENT_BINARY_DIR}/mail)
+  set_tests_properties("replay: the mail robot replayed to a cycle and to a time writes the recorded trace rows"
+                       PROPERTIES COST 40)
+endif()
