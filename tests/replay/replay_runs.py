@@ -35,7 +35,8 @@ def refused(args, words):
 
 def check_bad_snapshots(flags, snaps, stop):
     """Copies of the snapshot directory with one bad file each, and a replay with another seed."""
-    latest = sorted(f for f in os.listdir(snaps) if f.endswith(".snap"))[-1]
+    # The snapshot the replay starts from: the latest at or before the stop.
+    latest = max(f for f in os.listdir(snaps) if f.endswith(".snap") and int(f[6:15]) <= int(stop))
     text = open(os.path.join(snaps, latest), "rb").read()
     for name, content, words in [
         ("truncated", text[: len(text) - 100], ["truncated"]),

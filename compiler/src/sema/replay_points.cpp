@@ -1,7 +1,8 @@
 // The replay point of the semantic pass (docs/debugging.md, "Replaying a run"): the program's
 // main loop gets, at the top of its body, one call that lists every variable in scope there,
 //
-//   for (;;){::ces::replay_point({::ces::detail::snapshot_of("x", "ces::prob<double>", x)});
+//   for (;;){if (::ces::detail::replay_on && ::ces::detail::replay_step({
+//       ::ces::detail::snapshot_of("x", "ces::prob<double>", x)})) { ::ces::replay_stop(); ... }
 //
 // so that a recording run can save them and a replay restore them (runtime/include/ces/replay.hpp)
 // without the programmer listing them, and so forget none.
@@ -139,10 +140,12 @@ void Analyzer::replayPoint(const FunctionDecl* fd) {
   const CompoundStmt* loopBlock = loopBody(loop, cond);
   const std::size_t g = gen(loopBlock->getLBracLoc());
   if (g == npos || !s_.in->generated->isCopied(g)) return;
-  std::string text = "::ces::replay_point({";
+  // replay_stop() is called here, not in an inline function of the runtime: a debugger's `up`
+  // from it is then this .ces line.
+  std::string text = "if (::ces::detail::replay_on && ::ces::detail::replay_step({";
   for (std::size_t k = 0; k < vars.size(); ++k)
     text += (k ? ", " : "") + registration(vars[k]);
-  text += "});";
+  text += "})) { ::ces::replay_stop(); ::ces::detail::end_replay(); }";
   s_.insertions.push_back(Insertion{s_.in->generated->toOrigin(g) + 1, text});
 }
 

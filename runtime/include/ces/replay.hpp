@@ -3,9 +3,11 @@
 // Design overview
 // ---------------
 // cesc finds a CES program's main loop (the first top-level `for (;;)` / `while (true)` of its
-// main, else its first top-level loop) and puts one call at the top of the loop's body:
+// main, else its first top-level loop) and puts one statement at the top of the loop's body:
 //
-//   ::ces::replay_point({::ces::detail::snapshot_of("alpha", "prob<double>", alpha), ...});
+//   if (::ces::detail::replay_on &&
+//       ::ces::detail::replay_step({::ces::detail::snapshot_of("alpha", "prob<double>", alpha),
+//                                   ...})) { ::ces::replay_stop(); ::ces::detail::end_replay(); }
 //
 // listing every variable in scope there: main's locals declared before the loop, the loop's own
 // init variables and the file's non-const globals. A run without the replay flags pays one
@@ -198,12 +200,21 @@ snapshot_var snapshot_unsupported(const char* name, const char* type, T& v) {
 extern bool replay_on;
 // One loop top (replay.cpp): records, restores or checks; true at the replay's stop.
 bool replay_step(const snapshot_var* vars, std::size_t count);
+inline bool replay_step(std::initializer_list<snapshot_var> vars) {
+  return replay_step(vars.begin(), vars.size());
+}
 // Ends the run after the stop (the robot writes its trace and report up to the stop).
 [[noreturn]] void end_replay();
 
 } // namespace detail
 
-// The top of the main loop's body (cesc inserts it; a hand-written C++ program may call it).
+// The top of a hand-written C++ program's main loop. cesc inserts the same in the .ces file's
+// own frame, so that the caller of replay_stop() is the .ces line (a debugger shows an inlined
+// function as a frame of its own):
+//   if (::ces::detail::replay_on && ::ces::detail::replay_step({...})) {
+//     ::ces::replay_stop();
+//     ::ces::detail::end_replay();
+//   }
 [[gnu::always_inline]] inline void replay_point(std::initializer_list<detail::snapshot_var> vars) {
   if (detail::replay_on) [[unlikely]] {
     if (detail::replay_step(vars.begin(), vars.size())) {

@@ -211,10 +211,11 @@ bool replay_step(const snapshot_var* vars, std::size_t n) {
   if (c.has_stop && (c.stop_is_time ? t >= c.stop_time : c.cycle >= c.stop_cycle)) {
     c.stopped = true;
     std::fflush(stdout);
-    std::fprintf(stderr, "%s: replay stopped at cycle %lld (t = %.2f s)%s\n", c.s.program.c_str(),
-                 static_cast<long long>(c.cycle), t,
-                 c.start_path.empty() ? ", run from the start"
-                                      : fmt::format(", from '{}'", c.start_path).c_str());
+    const std::string at = t >= 0 ? fmt::format(" (t = {:.2f} s)", t) : "";
+    const std::string from =
+        c.start_path.empty() ? ", run from the start" : fmt::format(", from '{}'", c.start_path);
+    std::fprintf(stderr, "%s: replay stopped at cycle %lld%s%s\n", c.s.program.c_str(),
+                 static_cast<long long>(c.cycle), at.c_str(), from.c_str());
     return true;
   }
   ++c.cycle;

@@ -303,23 +303,23 @@ void robot::load_state(std::string_view&) {
 }
 
 namespace detail {
+// Field by field, never with a struct's padding: equal states give equal bytes.
 void save_robot_layer(std::string& out) {
-  const std::uint64_t n = handouts().size();
-  out.append(reinterpret_cast<const char*>(&n), sizeof n);
-  for (const handout& h : handouts()) out.append(reinterpret_cast<const char*>(&h), sizeof h);
+  auto put = [&](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(std::uint64_t{handouts().size()});
+  for (const handout& h : handouts()) put(h.channel), put(h.value), put(h.matched);
 }
 void load_robot_layer(std::string_view& in) {
+  auto get = [&](auto& v) {
+    if (in.size() < sizeof v) throw error("a snapshot's target hand-outs are truncated");
+    std::memcpy(&v, in.data(), sizeof v);
+    in.remove_prefix(sizeof v);
+  };
   std::uint64_t n = 0;
-  if (in.size() < sizeof n) throw error("a snapshot's target hand-outs are truncated");
-  std::memcpy(&n, in.data(), sizeof n);
-  in.remove_prefix(sizeof n);
-  if (n > max_handouts || in.size() < n * sizeof(handout))
-    throw error("a snapshot's target hand-outs are truncated");
+  get(n);
+  if (n > max_handouts) throw error("a snapshot's target hand-outs are malformed");
   handouts().resize(n);
-  for (handout& h : handouts()) {
-    std::memcpy(&h, in.data(), sizeof h);
-    in.remove_prefix(sizeof h);
-  }
+  for (handout& h : handouts()) get(h.channel), get(h.value), get(h.matched);
 }
 } // namespace detail
 

@@ -32,7 +32,7 @@ def _vector(v):
     """(first element's address, element count, element type) of a libstdc++ std::vector."""
     impl = v["_M_impl"]
     start, finish = impl["_M_start"], impl["_M_finish"]
-    elem = start.type.target().strip_typedefs()
+    elem = start.type.strip_typedefs().target().strip_typedefs()
     return start, int(finish - start), elem
 
 
