@@ -35,7 +35,8 @@ bool holdsAddress(QualType t, int depth = 0) {
   if (t->isPointerType() || t->isReferenceType() || t->isMemberPointerType() ||
       t->isBlockPointerType())
     return true;
-  if (const ArrayType* a = t->getAsArrayTypeUnsafe()) return holdsAddress(a->getElementType(), depth + 1);
+  if (const ArrayType* a = t->getAsArrayTypeUnsafe())
+    return holdsAddress(a->getElementType(), depth + 1);
   if (const auto* rd = t->getAsCXXRecordDecl(); rd && rd->hasDefinition()) {
     for (const FieldDecl* f : rd->fields())
       if (holdsAddress(f->getType(), depth + 1)) return true;
@@ -143,8 +144,7 @@ void Analyzer::replayPoint(const FunctionDecl* fd) {
   // replay_stop() is called here, not in an inline function of the runtime: a debugger's `up`
   // from it is then this .ces line.
   std::string text = "if (::ces::detail::replay_on && ::ces::detail::replay_step({";
-  for (std::size_t k = 0; k < vars.size(); ++k)
-    text += (k ? ", " : "") + registration(vars[k]);
+  for (std::size_t k = 0; k < vars.size(); ++k) text += (k ? ", " : "") + registration(vars[k]);
   text += "})) { ::ces::replay_stop(); ::ces::detail::end_replay(); }";
   s_.insertions.push_back(Insertion{s_.in->generated->toOrigin(g) + 1, text});
 }

@@ -21,7 +21,7 @@
 // A cycle is one pass through the top of the main loop, counted from 0.
 //
 // What a variable's snapshot holds (snapshot_of): a prob<T> its values, weights and state
-// (T arithmetic or std::vector of arithmetic); std::vector of arithmetic and std::string their
+// (T trivially copyable, e.g. a number or a pose, or a std::vector of numbers); std::vector of arithmetic and std::string their
 // elements; a trivially copyable value its bytes (cesc sends a type with pointers to
 // snapshot_unsupported instead: an address is not state); an fa<> nothing, because outside
 // training its parameters are the weight file's (training runs cannot be recorded). Anything
@@ -33,6 +33,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <concepts>
 #include <cstring>
 #include <initializer_list>
 #include <string>
@@ -71,13 +72,15 @@ inline constexpr bool is_arithmetic_vector_v = false;
 template <class T>
 inline constexpr bool is_arithmetic_vector_v<std::vector<T>> = std::is_arithmetic_v<T>;
 
-// A value of T in a snapshot: arithmetic (raw bytes) or a std::vector of arithmetic.
+// A value of T in a snapshot: trivially copyable (raw bytes: numbers, poses, plain structs) or a
+// std::vector of numbers.
 template <class T>
-inline constexpr bool snapshot_value_v = std::is_arithmetic_v<T> || is_arithmetic_vector_v<T>;
+inline constexpr bool snapshot_value_v =
+    std::is_trivially_copyable_v<T> || is_arithmetic_vector_v<T>;
 
 template <class T>
 void put_value(std::string& out, const T& v) {
-  if constexpr (std::is_arithmetic_v<T>) {
+  if constexpr (std::is_trivially_copyable_v<T>) {
     put_raw(out, &v, sizeof v);
   } else {
     const std::uint64_t n = v.size();
@@ -87,7 +90,7 @@ void put_value(std::string& out, const T& v) {
 }
 template <class T>
 void get_value(std::string_view& in, T& v) {
-  if constexpr (std::is_arithmetic_v<T>) {
+  if constexpr (std::is_trivially_copyable_v<T>) {
     get_raw(in, &v, sizeof v);
   } else {
     std::uint64_t n = 0;
@@ -113,8 +116,8 @@ struct snapshot_var {
 
 template <class T>
 struct snapshot_io {
-  static constexpr bool supported = std::is_trivially_copyable_v<T> || snapshot_value_v<T> ||
-                                    std::is_same_v<T, std::string>;
+  static constexpr bool supported =
+      std::is_trivially_copyable_v<T> || snapshot_value_v<T> || std::is_same_v<T, std::string>;
   static bool save(const void* p, std::string& out) {
     const T& v = *static_cast<const T*>(p);
     if constexpr (std::is_same_v<T, std::string>) {
@@ -142,10 +145,10 @@ struct snapshot_io {
 
 template <class T>
 struct snapshot_io<prob<T>> {
-  static constexpr bool supported = snapshot_value_v<T>;
+  static constexpr bool supported = snapshot_value_v<T> && std::default_initializable<T>;
   static bool save(const void* p, std::string& out) {
     auto& x = *const_cast<prob<T>*>(static_cast<const prob<T>*>(p));
-    if constexpr (snapshot_value_v<T>) {
+    if constexpr (supported) {
       if (!prob_access<T>::plain(x)) return false;
       const char exact = prob_access<T>::exact(x) ? 1 : 0;
       put_raw(out, &exact, 1);
@@ -158,7 +161,7 @@ struct snapshot_io<prob<T>> {
     return true;
   }
   static void load(void* p, std::string_view& in) {
-    if constexpr (snapshot_value_v<T>) {
+    if constexpr (supported) {
       prob<T> x; // a point mass: no density, no scores
       char exact = 0;
       get_raw(in, &exact, 1);

@@ -116,7 +116,8 @@ void section(std::string& body, F fill) {
 }
 std::string_view take_section(std::string_view& in, const std::string& path) {
   std::uint64_t n = 0;
-  if (in.size() < sizeof n) throw error(fmt::format("'{}' is malformed: a section is missing", path));
+  if (in.size() < sizeof n)
+    throw error(fmt::format("'{}' is malformed: a section is missing", path));
   std::memcpy(&n, in.data(), sizeof n);
   in.remove_prefix(sizeof n);
   if (n > in.size()) throw error(fmt::format("'{}' is malformed: a section overruns it", path));

@@ -9,14 +9,14 @@
 namespace ces::detail {
 
 struct replay_settings {
-  std::string record_dir;         // --snapshots DIR: record (empty: no)
-  std::int64_t every = 600;       // --snapshot-every N cycles
-  std::string replay_dir;         // --replay DIR (empty: from the program's start)
-  std::string stop_at;            // --stop-at CYCLE|TIMEs (empty: no stop)
-  std::string program;            // the run's identity, checked by a replay
-  std::vector<std::string> args;  // the program's own arguments (after --)
-  std::string weights_path;       // --weights
-  double time_limit = 0;          // --time
+  std::string record_dir;        // --snapshots DIR: record (empty: no)
+  std::int64_t every = 600;      // --snapshot-every N cycles
+  std::string replay_dir;        // --replay DIR (empty: from the program's start)
+  std::string stop_at;           // --stop-at CYCLE|TIMEs (empty: no stop)
+  std::string program;           // the run's identity, checked by a replay
+  std::vector<std::string> args; // the program's own arguments (after --)
+  std::string weights_path;      // --weights
+  double time_limit = 0;         // --time
 };
 
 // The flags' combination, or an error message for the command line (empty: fine).

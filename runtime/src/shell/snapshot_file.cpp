@@ -50,7 +50,8 @@ nlohmann::json split(const std::string& path, const std::string& magic, const st
                             path, what, version, snapshot_format_version));
   const std::size_t eoh = eol == std::string::npos ? eol : text.find('\n', eol + 1);
   if (eoh == std::string::npos) throw error(fmt::format("'{}' is truncated (no header)", path));
-  nlohmann::json header = nlohmann::json::parse(text.substr(eol + 1, eoh - eol - 1), nullptr, false);
+  nlohmann::json header =
+      nlohmann::json::parse(text.substr(eol + 1, eoh - eol - 1), nullptr, false);
   if (!header.is_object() || !header.contains("body_bytes") || !header.contains("body_fnv1a"))
     throw error(fmt::format("'{}' has a malformed header line", path));
   text.erase(0, eoh + 1);
@@ -60,8 +61,8 @@ nlohmann::json split(const std::string& path, const std::string& magic, const st
 void check_body(const std::string& path, const nlohmann::json& header, const std::string& body) {
   const auto bytes = header["body_bytes"].get<std::uint64_t>();
   if (body.size() < bytes)
-    throw error(fmt::format("'{}' is truncated: {} of its {} bytes are there", path, body.size(),
-                            bytes));
+    throw error(
+        fmt::format("'{}' is truncated: {} of its {} bytes are there", path, body.size(), bytes));
   if (body.size() > bytes || fnv_hex(body) != header["body_fnv1a"].get<std::string>())
     throw error(fmt::format("'{}' is corrupt: its content does not match its hash", path));
 }
@@ -70,7 +71,8 @@ void write_file(const std::string& path, const std::string& magic, nlohmann::jso
                 const std::string& body, const char* kind) {
   header["body_bytes"] = body.size();
   header["body_fnv1a"] = fnv_hex(body);
-  const std::string head = fmt::format("{} {}\n{}\n", magic, snapshot_format_version, header.dump());
+  const std::string head =
+      fmt::format("{} {}\n{}\n", magic, snapshot_format_version, header.dump());
   atomic_write_file(path, fmt::format("cannot write the {} '{}'", kind, path), kind,
                     [&](atomic_sink& s) {
                       s.buffer() += head;
