@@ -14,11 +14,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "../core/engine_snapshot.hpp"
-#include "../fnv1a.hpp"
-#include "../robot/robot_snapshot.hpp"
-#include "replay.hpp"
-#include "snapshot_file.hpp"
+#include "core/engine_snapshot.hpp"
+#include "kernels/fnv1a.hpp"
+#include "robot/robot_snapshot.hpp"
+#include "shell/replay.hpp"
+#include "shell/snapshot_file.hpp"
 
 namespace ces {
 

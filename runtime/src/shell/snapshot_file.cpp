@@ -1,5 +1,5 @@
 // The files of a snapshot directory (snapshot_file.hpp has the format).
-#include "snapshot_file.hpp"
+#include "shell/snapshot_file.hpp"
 
 #include <ces/error.hpp>
 
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <system_error>
 
-#include "../atomic_file.hpp"
-#include "../fnv1a.hpp"
+#include <ces/atomic_file.hpp>
+#include "kernels/fnv1a.hpp"
 
 namespace ces::detail {
 

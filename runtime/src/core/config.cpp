@@ -16,7 +16,7 @@
 #include <string>
 
 #include "core/engine_snapshot.hpp"
-#include "random.hpp"
+#include "kernels/random.hpp"
 
 namespace ces {
 namespace {
@@ -84,6 +84,13 @@ static void keep_freed_memory() {
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
 #endif
 }
+
+namespace {
+bool& training_flag() {
+  static bool on = false; // the mode of the whole process, read wherever .train() is compiled
+  return on;
+}
+} // namespace
 
 runtime_config& config() {
   static runtime_config c = [] {
@@ -194,4 +201,11 @@ void load_engine_state(std::string_view& in) {
 }
 
 } // namespace detail
+bool training() {
+  return training_flag();
+}
+void set_training(bool on) {
+  training_flag() = on;
+}
+
 } // namespace ces
