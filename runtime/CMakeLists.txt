@@ -43,6 +43,8 @@ add_library(ces_runtime
   src/robot/robot.cpp
   src/shell/default_robot.cpp
   src/shell/program.cpp
+  src/shell/replay.cpp
+  src/shell/snapshot_file.cpp
   src/shell/ros_loader.cpp
 )
 add_library(ces::runtime ALIAS ces_runtime)
@@ -99,6 +101,9 @@ install(TARGETS ces_runtime EXPORT CESTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ces DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# gdb's pretty printer for ces::prob<T> (docs/debugging.md): `source` it in gdb.
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/share/ces/gdb/ces_printers.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ces/gdb)
 
 # The parts of the runtime in their own folders add their sources here.
 include("${CMAKE_CURRENT_SOURCE_DIR}/src/sim/sources.cmake")

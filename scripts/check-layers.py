@@ -31,7 +31,7 @@ PUBLIC = {
     "learn.hpp": 1, "fa.hpp": 1, "train.hpp": 1,
     "robot.hpp": 2, "datasets.hpp": 2,
     "sim.hpp": 3, "ros.hpp": 3, "localization.hpp": 3, "mcl_run.hpp": 3, "laser_robot.hpp": 3,
-    "program.hpp": 4,
+    "program.hpp": 4, "replay.hpp": 4,
     "ces.hpp": 5,  # everything a CES program sees: what cesc's output includes
 }
 NAMES = {0: "kernels/io", 1: "core/learn", 2: "robot/datasets", 3: "sim/localization",

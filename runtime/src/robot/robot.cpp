@@ -17,12 +17,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <optional>
 #include <string>
 
 #include "robot/default_robot.hpp"
+#include "robot/robot_snapshot.hpp"
 
 namespace ces {
 
@@ -254,6 +256,34 @@ void record_train(std::span<const double> values, std::span<const double> weight
 void trace_values(std::string_view name, std::span<const double> values) {
   if (has_robot()) current_robot().note_trace_values(name, values);
 }
+
+void robot::save_state(std::string&, bool) const {
+  throw error("this robot cannot record snapshots: only the simulator can be replayed");
+}
+void robot::load_state(std::string_view&) {
+  throw error("this robot cannot restore snapshots: only the simulator can be replayed");
+}
+
+namespace detail {
+// Field by field, never with a struct's padding: equal states give equal bytes.
+void save_robot_layer(std::string& out) {
+  auto put = [&](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(std::uint64_t{handouts().size()});
+  for (const handout& h : handouts()) put(h.channel), put(h.value), put(h.matched);
+}
+void load_robot_layer(std::string_view& in) {
+  auto get = [&](auto& v) {
+    if (in.size() < sizeof v) throw error("a snapshot's target hand-outs are truncated");
+    std::memcpy(&v, in.data(), sizeof v);
+    in.remove_prefix(sizeof v);
+  };
+  std::uint64_t n = 0;
+  get(n);
+  if (n > max_handouts) throw error("a snapshot's target hand-outs are malformed");
+  handouts().resize(n);
+  for (handout& h : handouts()) get(h.channel), get(h.value), get(h.matched);
+}
+} // namespace detail
 
 void write_file_atomically(const std::string& path, std::string_view text) {
   detail::atomic_write_file(path, fmt::format("cannot write '{}'", path), "file", text);
