@@ -24,6 +24,7 @@ add_library(ces_runtime
   src/kernels/parallel.cpp
   src/kernels/vector_math.cpp
   src/core/config.cpp
+  src/core/core_events.cpp
   src/core/density.cpp
   src/core/draws.cpp
   src/core/engine.cpp
@@ -33,6 +34,7 @@ add_library(ces_runtime
   src/core/pose.cpp
   src/core/prob.cpp
   src/robot/robot.cpp
+  src/robot/watch.cpp
   src/shell/default_robot.cpp
   src/shell/program.cpp
   src/shell/ros_loader.cpp

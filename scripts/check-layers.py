@@ -28,8 +28,8 @@ PUBLIC = {
     "config.hpp": 1, "engine.hpp": 1, "prob.hpp": 1, "library.hpp": 1, "multiply.hpp": 1,
     "observe.hpp": 1, "ops.hpp": 1, "problock.hpp": 1, "pose.hpp": 1, "likelihood.hpp": 1,
     "format.hpp": 1, "tracked.hpp": 1, "approximator.hpp": 1, "learn.hpp": 1, "fa.hpp": 1,
-    "train.hpp": 1,
-    "robot.hpp": 2, "datasets.hpp": 2,
+    "train.hpp": 1, "core_events.hpp": 1, "training_losses.hpp": 1,
+    "robot.hpp": 2, "datasets.hpp": 2, "watch.hpp": 2,
     "sim.hpp": 3, "ros.hpp": 3, "localization.hpp": 3, "mcl_run.hpp": 3, "laser_robot.hpp": 3,
     "program.hpp": 4,
     "ces.hpp": 5,  # everything a CES program sees: what cesc's output includes

@@ -21,3 +21,4 @@
 #include <ces/robot.hpp>
 #include <ces/tracked.hpp>
 #include <ces/train.hpp>
+#include <ces/watch.hpp>

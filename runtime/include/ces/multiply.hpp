@@ -15,6 +15,7 @@
 // Kernel density estimates are Gaussian, Silverman's bandwidth, binned (linear in N) for double.
 #pragma once
 
+#include <ces/core_events.hpp>
 #include <ces/engine.hpp>
 #include <ces/learn.hpp>
 #include <ces/observe.hpp>
@@ -65,6 +66,7 @@ prob<T> resample_if_degenerate(const std::vector<T>& values, std::vector<double>
   const std::size_t n = values.size();
   if (!weights.empty() && ess < 0.0) ess = effective_sample_size(weights, n);
   if (!weights.empty() && ess < config().resample_ess * double(n)) {
+    detail::count_resample();
     const auto idx = resample_indices(weights.data(), n, n);
     std::vector<T> out;
     out.reserve(n);

@@ -138,6 +138,7 @@ struct sim_options {
   double time_limit = 0;             // simulated seconds; 0 = no limit (--time)
   std::string trace_path;            // JSON lines, one per scan (--trace); empty: none
   std::string report_path;           // JSON object (--report); empty: none
+  std::string program_name;          // the trace header's "program" (the wrapper: argv[0]'s name)
   std::string world_path;            // a world file; empty: default_world() (or CES_WORLD)
   std::optional<std::uint64_t> seed; // default: ces::current_seed() at creation
   enum class progress_mode { automatic, never, always } progress = progress_mode::automatic;

@@ -12,6 +12,9 @@
 
 #include <ces/learn.hpp>
 #include <ces/prob.hpp>
+#include <ces/training_losses.hpp>
+
+#include <cmath>
 
 #include <concepts>
 #include <type_traits>
@@ -49,6 +52,7 @@ void train_value(const prob<T>& x, const T& target, const char* label) {
     std::vector<double> g(n);
     for (std::size_t i = 0; i < n; ++i)
       g[i] = -x.weight(i) * ((x.values()[i] == target ? 1.0 / pt : 0.0) - 1.0);
+    note_training_loss(-std::log(pt));
     accumulate_gradient(x.scores(), g);
     apply_pending_gradients();
   }

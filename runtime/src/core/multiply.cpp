@@ -177,6 +177,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
       // w: exp(l - max l) (NaN as 0) over their finite sum > 0, each finite and >= 0.
       return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess, true);
     }
+    detail::count_multiply_fallback();
     return grid_product(x, y, log_density_of(x), log_density_of(y));
   }
   // y is known by its samples only: its kernel density estimate, whose relative densities are
@@ -204,6 +205,7 @@ prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
     return resample_if_degenerate(x.values(), std::move(w), std::move(scores), ess);
   }
   // The grid fallback draws fresh samples: scores do not pass through it (docs/learning.md).
+  detail::count_multiply_fallback();
   return grid_product(x, y, log_density_of(x), [&k](double v) { return k.log_density(v); });
 }
 
@@ -220,6 +222,7 @@ prob<std::vector<double>> multiply_vector(const prob<std::vector<double>>& x,
   // Poor overlap: a balanced mixture of both sample sets (multiple importance sampling with the
   // balance heuristic). A pooled point v from either set has weight
   //   u(v) * qx(v) qy(v) / (qx(v)/2 + qy(v)/2),  u = its own set's weight / 2.
+  detail::count_multiply_fallback();
   const auto lqx = log_density_of(x);
   std::vector<vec> pool;
   std::vector<double> lw;

@@ -6,6 +6,7 @@
 #include <ces/error.hpp>
 #include <ces/fa.hpp>
 #include <ces/train.hpp>
+#include <ces/training_losses.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -17,6 +18,7 @@
 #include <cstring>
 #include <deque>
 #include <limits>
+#include <numbers>
 #include <unordered_map>
 
 #include "core/density.hpp"
@@ -606,6 +608,8 @@ void train_continuous(const prob<double>& x, double target, const char* label) {
   for (double& v : r) sum += (v = std::exp(v - top));
   std::vector<double> g(n);
   for (std::size_t i = 0; i < n; ++i) g[i] = x.weight(i) - r[i] / sum;
+  // -log q(target), q the kernel density (Gaussian kernel, bandwidth h): for the trace only.
+  note_training_loss(std::log(h) + 0.5 * std::log(2 * std::numbers::pi) - top - std::log(sum));
   accumulate_gradient(x.scores(), g);
   apply_pending_gradients();
 }

@@ -3,6 +3,7 @@
 #include <ces/error.hpp>
 #include <ces/learn.hpp>
 #include <ces/tracked.hpp>
+#include <ces/training_losses.hpp>
 
 #include <fmt/format.h>
 
@@ -231,8 +232,10 @@ void apply_pending_gradients() {
       st->opt = std::make_unique<optimizer>(st->model->parameters().size(), st->learning_rate);
     st->opt->step(st->model->parameters(), st->pending);
     std::fill(st->pending.begin(), st->pending.end(), 0.0);
+    attribute_training_loss(st->name);
   }
   touched().clear();
+  end_training_step();
 }
 
 namespace {
@@ -323,6 +326,7 @@ void train_tracked(double value, const gradient_ptr& g, double target, const cha
   }
   if (!g) return;
   const double err = value - target; // d/dv of (v - t)^2 / 2
+  note_training_loss(0.5 * err * err);
   for (const gradient_entry& e : g->entries) {
     size_pending(*e.rec->owner);
     std::vector<double> v(e.coeff.size());

@@ -9,6 +9,7 @@ target_sources(ces_runtime PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/scores.cpp          # score propagation, gradients, train() bookkeeping
   ${CMAKE_CURRENT_LIST_DIR}/shipped_kinds.cpp   # the linear and twoLayerNeuronet approximators
   ${CMAKE_CURRENT_LIST_DIR}/adam_step.cpp       # the training step: Adam's update
+  ${CMAKE_CURRENT_LIST_DIR}/training_losses.cpp # the losses per net a trace reports
   ${CMAKE_CURRENT_LIST_DIR}/weight_files.cpp    # weight files: format, checksum, save and load
   ${CMAKE_CURRENT_LIST_DIR}/weights_session.cpp # --weights: load at construction, save at exit
 )

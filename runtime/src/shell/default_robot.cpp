@@ -6,6 +6,7 @@
 #include <ces/robot.hpp>
 #include <ces/ros.hpp>
 #include <ces/sim.hpp>
+#include <ces/watch.hpp>
 
 #include <cstdlib>
 #include <memory>
@@ -47,6 +48,8 @@ std::unique_ptr<robot> make_default_robot() {
 
 std::string finish_run() {
   std::string text;
+  // The program has returned: the variables it marked are gone (ces/watch.hpp's lifetime rule).
+  detail::clear_watches();
   if (has_robot()) {
     robot& r = current_robot();
     r.finish();

@@ -135,6 +135,7 @@ int parse_flags(int argc, char** argv) {
   sim_options& so = default_sim_options();
   so.time_limit = time_limit;
   so.trace_path = trace_path;
+  so.program_name = name;
   so.report_path = report_path;
   robot_choice& rc = default_robot_choice();
   rc.kind = robot_name == "ros" ? robot_kind::ros : robot_kind::sim;

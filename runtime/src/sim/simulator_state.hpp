@@ -9,6 +9,8 @@
 //   guided_operator.cpp         the operator who drives the robot in a guided run
 //   people_and_dispatcher.cpp   people in the corridor, the person at home and the mail
 //   trace_and_report.cpp        the trace (JSON lines), the report, the estimates' errors
+//   trace_v1.cpp                the trace's header, each cycle's watched values, events and
+//                               losses, the closing line (docs/trace-format.md)
 //   process_memory.cpp          the hourly memory figures of a soak run
 // Random draws come only from the engines here (sim_random.hpp), one per stream, so that what
 // one part draws never shifts another part's draws.
@@ -217,6 +219,15 @@ struct simulator::impl {
   std::map<std::string, double> line_targets;
   std::map<std::string, std::pair<double, double>> line_estimates;
   std::map<std::string, std::vector<double>> line_values;
+  // Format v1 (trace_v1.cpp): the number of the next cycle's line, and the counters as they
+  // were when the open line's scan began (the cycle's events are their differences).
+  long trace_cycle = 0;
+  struct trace_mark {
+    long collisions = 0, deliveries = 0, requests = 0, horns = 0;
+    int gesture = -1;
+    std::uint64_t resamples = 0, fallbacks = 0;
+    double t = 0;
+  } mark;
 
   impl(world world_in, sim_options o);
 
@@ -276,6 +287,11 @@ struct simulator::impl {
   void flush_gesture();
   void note_estimate(target_channel c, double est, double truth);
   void note_position_error(int axis, double e);
+  // ---- format v1's header, cycle additions and end (trace_v1.cpp) ----
+  std::string trace_header() const;
+  void mark_trace_cycle();
+  void trace_cycle_tail(std::string& buf);
+  std::string trace_end() const;
   int current_image_class() const {
     return image_gesture == -2 ? visible_gesture() : image_gesture;
   }

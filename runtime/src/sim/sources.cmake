@@ -18,6 +18,7 @@ target_sources(ces_runtime PRIVATE
   "${CMAKE_CURRENT_LIST_DIR}/process_memory.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/simulator.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/trace_and_report.cpp"
+  "${CMAKE_CURRENT_LIST_DIR}/trace_v1.cpp"
   "${CMAKE_CURRENT_LIST_DIR}/world.cpp"
   "${CMAKE_CURRENT_BINARY_DIR}/ces_sim_default_world.cpp")
 # nlohmann_json is header-only and used only inside the library: not in the installed interface.

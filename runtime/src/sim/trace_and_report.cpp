@@ -1,8 +1,8 @@
-// What a simulator run leaves behind (docs/simulator.md, "The report", "The
-// trace"): the errors of the
-// program's estimates against the truths, the progress line, the trace (one JSON line per scan:
-// the true and odometric pose, velocities, sonar, people, gesture, and the cycle's targets,
-// estimates and values) written atomically, and the report (spec §6's keys and more).
+// What a simulator run leaves behind (docs/simulator.md, "The report"; docs/trace-format.md):
+// the errors of the program's estimates against the truths, the progress line, the trace (a
+// header line, one JSON line per scan: the true and odometric pose, velocities, sonar, people,
+// gesture, the cycle's targets, estimates and values, and format v1's additions from
+// trace_v1.cpp; a closing line) written atomically, and the report (spec §6's keys and more).
 #include <ces/config.hpp>
 #include <ces/error.hpp>
 #include <ces/sim.hpp>
@@ -144,6 +144,7 @@ void simulator::impl::open_trace() {
   trace = std::make_unique<detail::atomic_file>(
       opt.trace_path, fmt::format("cannot write the trace file '{}'", opt.trace_path),
       "trace file");
+  trace->sink().buffer() += trace_header();
 }
 
 void simulator::impl::progress() {
@@ -181,6 +182,7 @@ void simulator::impl::trace_boundary() {
                  frame_gesture, at_home() ? "true" : "false", st.collisions,
                  st.deliveries_completed);
   line_open = true;
+  mark_trace_cycle();
 }
 
 void simulator::impl::close_line() {
@@ -210,7 +212,9 @@ void simulator::impl::close_line() {
     buf += ']';
     first = false;
   }
-  buf += "}}\n";
+  buf += '}';
+  trace_cycle_tail(buf);
+  buf += "}\n";
   line_targets.clear();
   line_estimates.clear();
   line_values.clear();
@@ -300,6 +304,7 @@ void simulator::impl::finish() {
   }
   if (trace) {
     close_line();
+    trace->sink().buffer() += trace_end();
     // Once finished the run has no trace, also when putting it in place fails.
     const std::unique_ptr<detail::atomic_file> file = std::move(trace);
     file->commit();
