@@ -9,7 +9,7 @@ time, with the true orientation, for the training and the test run) and OUTDIR/f
 plotted from the raw odometry, for the test run). Traces are JSON lines (docs/simulator.md, "The
 trace"); lengths in cm, shown in m.
 """
-import json
+import ces_trace  # docs/trace-format.md: the header, the version, the end line
 import math
 import sys
 
@@ -20,8 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def read(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+    return ces_trace.read(path)[1]
 
 
 def smooth(values, k, wrap=None):

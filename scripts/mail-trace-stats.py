@@ -14,7 +14,7 @@ collision:
 and then the last seconds before each collision (pose, estimate, command, front sonars).
 Only the standard library: any python3 runs it.
 """
-import json
+import ces_trace  # docs/trace-format.md: the header, the version, the end line
 import math
 import sys
 
@@ -33,7 +33,7 @@ def rmse(errors):
 
 
 def report(path):
-    rows = [json.loads(line) for line in open(path)]
+    _, rows = ces_trace.read(path)
     xs, alphas, ys = [], [], []
     for r in rows:
         if r["collisions"] > 0:

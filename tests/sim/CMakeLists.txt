@@ -12,6 +12,7 @@ add_executable(ces_sim_tests
   test_noise.cpp
   test_odometry.cpp
   test_programs.cpp
+  test_trace_format.cpp
   test_with_prob.cpp
   test_world.cpp
 )

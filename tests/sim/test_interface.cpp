@@ -314,8 +314,15 @@ TEST_CASE("interface: --report has spec §6's keys and --trace has one JSON line
   std::istringstream lines(read_text(trace));
   std::string line;
   int n = 0;
+  REQUIRE(std::getline(lines, line)); // the header (docs/trace-format.md)
+  CHECK(nlohmann::json::parse(line)["format"] == "ces-trace");
   while (std::getline(lines, line)) {
     const auto t = nlohmann::json::parse(line);
+    if (t.contains("end")) {
+      CHECK(t["cycles"] == n);
+      break;
+    }
+    CHECK(t["cycle"] == n);
     CHECK(t["t"].get<double>() == Approx(0.5 * n));
     CHECK(t["sonar"].size() == 24);
     CHECK(t["pose"].size() == 3);
@@ -360,7 +367,10 @@ TEST_CASE("interface: the trace is put in place at the end and an unwritable one
   std::istringstream lines(read_text(trace.string()));
   std::string line;
   int n = 0;
-  while (std::getline(lines, line)) CHECK(nlohmann::json::parse(line)["scan"].get<int>() == n++);
+  REQUIRE(std::getline(lines, line)); // the header
+  while (std::getline(lines, line) && line.find("\"end\"") == std::string::npos)
+    CHECK(nlohmann::json::parse(line)["scan"].get<int>() == n++);
+  CHECK(line == "{\"end\":true,\"cycles\":5}");
   CHECK(n == 5); // scans at t = 0, 0.5, ..., 2
   o.trace_path = (dir / "no-such-dir" / "run.jsonl").string();
   CHECK_THROWS_WITH(ces::simulator(ces::default_world(), o),
