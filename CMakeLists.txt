@@ -63,6 +63,11 @@ endif()
 # ces-sweep (docs/sweeps.md): grids of the examples' programs, locally or on Slurm; a script, so
 # installed whatever is built.
 install(PROGRAMS scripts/ces-sweep DESTINATION ${CMAKE_INSTALL_BINDIR})
+# ces-view (viewer/, docs/debugging.md): a trace as a static web page; built when node is found.
+option(CES_BUILD_VIEWER "Build ces-view, the trace viewer (needs node and npm)" ON)
+if(CES_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
 # Before the tests, which run the peers beside CES.
 if(CES_BUILD_PEERS)
   add_subdirectory(peers)

@@ -16,6 +16,7 @@ packages=(
   libyaml-cpp-dev zlib1g-dev libpng-dev     # localization: map YAML, gzip laser logs, PNG maps
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
   python3-sklearn                           # the wall-following peers (scripts/wall-following.sh)
+  nodejs npm chromium                       # ces-view (npm ci + esbuild at build time) and its browser test
   slurm-wlm munge                           # ces-sweep's Slurm backend and its one-node test (docs/sweeps.md)
   # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
   ros-core ros-core-dev libroscpp-dev librosbag-dev libtf2-msgs-dev   # librosbag-dev, libtf2-msgs-dev: also ces-log2bag

@@ -115,6 +115,9 @@ add_subdirectory(ros)
 # ces-mcl end to end (needs cesc and the localization library).
 add_subdirectory(mcl)
 
+# ces-view: its command line and its page in headless chromium (when node is found).
+add_subdirectory(viewer)
+
 # ces-sweep end to end: the mail robot's cells locally and through a one-node Slurm.
 add_subdirectory(sweep)
 
