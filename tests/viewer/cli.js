@@ -39,7 +39,7 @@ assert.match(page, /window\.CES_RUN = /);
 assert.ok(fs.existsSync(path.join(out, 'chunks', 'c00000.js')));
 assert.doesNotMatch(page, /https?:\/\/(?!www\.w3\.org)/, 'the page names no network address it could fetch');
 const run0 = JSON.parse(/window\.CES_RUN = (.*);<\/script>/.exec(page)[1]);
-assert.deepStrictEqual(run0.events, [[2, 'collision', 1.0, {}]]);
+assert.deepStrictEqual(run0.events, [[2, 'collision', 1.0, {count: 1}]]);
 assert.deepStrictEqual(run0.run.losses.netX, [null, 0.5, null]);
 // Again over the earlier page: replaced.
 r = run(good, '-o', out, '--chunk', '2');

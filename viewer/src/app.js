@@ -151,7 +151,7 @@ for (const [name, v] of Object.entries(R.run.vars)) {
     series: [{}, {label: 'weight', points: {show: false}, fill: 'rgba(31,119,180,0.5)', stroke: '#1f77b4', paths: uPlot.paths.bars({size: [0.95, 60]})}],
     hooks: {draw: [(uu) => {
       const d = hists.get(name);
-      if (d.truth === null || d.truth === undefined) return;
+      if (!d || d.truth === null || d.truth === undefined) return;
       const x = uu.valToPos(d.truth, 'x', true);
       uu.ctx.save();
       uu.ctx.strokeStyle = '#111';

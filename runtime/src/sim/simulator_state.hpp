@@ -224,7 +224,8 @@ struct simulator::impl {
   long trace_cycle = 0;
   struct trace_mark {
     long collisions = 0, deliveries = 0, requests = 0, horns = 0;
-    int gesture = -1;
+    int gesture = -1;         // the camera's class at the open line's scan
+    bool new_gesture = false; // a raised arm the previous scan did not show
     std::uint64_t resamples = 0, fallbacks = 0;
     double t = 0;
   } mark;

@@ -98,6 +98,9 @@ void simulator::impl::mark_trace_cycle() {
   mark.resamples = c.resamples;
   mark.fallbacks = c.multiply_fallbacks;
   mark.t = now();
+  // The camera's class at this scan (boundary() set it before the line opened).
+  mark.new_gesture = frame_gesture > 0 && frame_gesture != mark.gesture;
+  mark.gesture = frame_gesture;
 }
 
 void simulator::impl::trace_cycle_tail(std::string& buf) {
@@ -150,9 +153,8 @@ void simulator::impl::trace_cycle_tail(std::string& buf) {
   static constexpr const char* gestures[] = {"none", "left", "right", "both"};
   for (long r = std::max(mark.requests, settled.requests); r < request_count(); ++r)
     event({{"kind", "request"}, {"t", request(r).t}, {"gesture", gestures[request(r).cls]}});
-  if (frame_gesture != mark.gesture && frame_gesture > 0)
-    event({{"kind", "gesture"}, {"t", t0}, {"gesture", gestures[frame_gesture]}});
-  mark.gesture = frame_gesture;
+  if (mark.new_gesture)
+    event({{"kind", "gesture"}, {"t", t0}, {"gesture", gestures[mark.gesture]}});
   for (long r = settled.requests; r < request_count(); ++r)
     if (request(r).taken > t0 && request(r).taken <= t1)
       event({{"kind", "taken"}, {"t", request(r).taken}, {"gesture", gestures[request(r).cls]}});
