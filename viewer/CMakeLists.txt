@@ -39,8 +39,11 @@ set(CES_VIEW_COMMAND ${_bin}/ces-view CACHE INTERNAL "ces-view in the build tree
 set(_share ${CMAKE_INSTALL_DATADIR}/ces/viewer)
 install(DIRECTORY ${_src}/bin ${_src}/lib DESTINATION ${_share} USE_SOURCE_PERMISSIONS)
 install(FILES ${_bin}/dist/app.js ${_bin}/dist/app.css DESTINATION ${_share}/dist)
+# The wrapper finds the files relative to itself, so a relocated prefix works.
+file(RELATIVE_PATH _rel ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/ces/viewer/bin/ces-view.js)
 file(GENERATE OUTPUT ${_bin}/ces-view.installed CONTENT
 "#!/bin/sh
-exec '${CES_NODE}' '${CMAKE_INSTALL_FULL_DATADIR}/ces/viewer/bin/ces-view.js' \"$@\"
+here=$(dirname \"$(readlink -f \"$0\")\")
+exec '${CES_NODE}' \"$here/${_rel}\" \"$@\"
 ")
 install(PROGRAMS ${_bin}/ces-view.installed DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME ces-view)
