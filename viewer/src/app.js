@@ -331,7 +331,7 @@ function drawDetail(row) {
   drawCorridor(row);
   for (const [name, d] of hists) {
     const p = row.probs[name];
-    if (!p) { d.stats.textContent = 'not watched at this cycle'; d.truth = null; d.u.setData([[0], [0]]); continue; }
+    if (!p) { d.stats.textContent = 'not watched at this cycle'; d.truth = null; d.u.setData([[], []]); continue; }
     const e = row.estimates && row.estimates[name];
     d.truth = e ? e[1] : p.kind === 'vector' ? null : ({x: row.pose?.[0], y: row.pose?.[1], theta: row.pose?.[2]})[name] ?? null;
     d.u.setData(histogram(p));
