@@ -66,6 +66,11 @@ endif()
 install(PROGRAMS scripts/ces-sweep DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scripts/ces_sweep DESTINATION ${CMAKE_INSTALL_DATADIR}/ces/python
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+# ces-view (viewer/, docs/debugging.md): a trace as a static web page; built when node is found.
+option(CES_BUILD_VIEWER "Build ces-view, the trace viewer (needs node and npm)" ON)
+if(CES_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
 # Before the tests, which run the peers beside CES.
 if(CES_BUILD_PEERS)
   add_subdirectory(peers)

@@ -24,6 +24,7 @@ add_library(ces_runtime
   src/kernels/parallel.cpp
   src/kernels/vector_math.cpp
   src/core/config.cpp
+  src/core/core_events.cpp
   src/core/density.cpp
   src/core/density_nd.cpp
   src/core/draws.cpp
@@ -41,6 +42,7 @@ add_library(ces_runtime
   src/core/sample_stats.cpp
   src/core/truncate.cpp
   src/robot/robot.cpp
+  src/robot/watch.cpp
   src/shell/default_robot.cpp
   src/shell/program.cpp
   src/shell/replay.cpp

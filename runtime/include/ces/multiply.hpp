@@ -18,6 +18,7 @@
 // strategy, each in a file of its own (runtime/src/core/multiply_strategies.hpp lists them).
 #pragma once
 
+#include <ces/core_events.hpp>
 #include <ces/engine.hpp>
 #include <ces/gaussian.hpp>
 #include <ces/learn.hpp>
@@ -69,6 +70,7 @@ prob<T> resample_if_degenerate(const std::vector<T>& values, std::vector<double>
   const std::size_t n = values.size();
   if (!weights.empty() && ess < 0.0) ess = effective_sample_size(weights, n);
   if (!weights.empty() && ess < config().resample_ess * double(n)) {
+    detail::count_resample();
     const auto idx = resample_indices(weights.data(), n, n);
     std::vector<T> out;
     out.reserve(n);

@@ -2,7 +2,9 @@
 // (multiply_strategies.hpp). double: the product of the two densities on an adaptive grid,
 // sampled afresh. vector<double>: a balanced mixture of x's samples weighted by y's density and
 // y's samples weighted by x's density (as Mixture-MCL does). Both draw fresh samples: scores do
-// not pass through them (docs/learning.md).
+// not pass through them (docs/learning.md). Each counts itself for the trace's events
+// (ces/core_events.hpp).
+#include <ces/core_events.hpp>
 #include <ces/engine.hpp>
 
 #include <algorithm>
@@ -18,6 +20,7 @@ namespace ces::detail {
 prob<double> grid_product(const prob<double>& x, const prob<double>& y,
                           const std::function<double(double)>& lqx,
                           const std::function<double(double)>& lqy) {
+  count_multiply_fallback();
   constexpr std::size_t cells = 2048;
   auto extent = [](const prob<double>& p, double& lo, double& hi) {
     const auto [mn, mx] = std::minmax_element(p.values().begin(), p.values().end());
@@ -65,6 +68,7 @@ prob<std::vector<double>>
 balanced_mixture(const prob<std::vector<double>>& x, const prob<std::vector<double>>& y,
                  const std::function<double(const std::vector<double>&)>& lqx,
                  const std::function<double(const std::vector<double>&)>& lqy) {
+  count_multiply_fallback();
   using vec = std::vector<double>;
   std::vector<vec> pool;
   std::vector<double> lw;
