@@ -37,12 +37,14 @@ void bound_parts(sample_scores& s) {
 }
 
 std::map<std::string, train_record>& error_table() {
+  // The run's .train() errors, reported at its end: one table per process.
   static std::map<std::string, train_record> t;
   return t;
 }
 
 // Approximators with a pending gradient (shared: a record may outlive its fa<>).
 std::set<std::shared_ptr<fa_state>>& touched() {
+  // The training step after a cycle applies every pending gradient of the process.
   static std::set<std::shared_ptr<fa_state>> t;
   return t;
 }
@@ -240,6 +242,7 @@ void apply_pending_gradients() {
 
 namespace {
 train_observer& observer_slot() {
+  // One listener per process: the robot layer, while there is a robot.
   static train_observer o = nullptr;
   return o;
 }

@@ -5,7 +5,9 @@
 find_package(nlohmann_json 3 REQUIRED)
 
 target_sources(ces_runtime PRIVATE
-  ${CMAKE_CURRENT_LIST_DIR}/evaluation.cpp      # fa<In, Out>: shapes, outputs and their scores
+  ${CMAKE_CURRENT_LIST_DIR}/evaluation.cpp      # fa<In, Out>: construction, shapes, a plain input
+  ${CMAKE_CURRENT_LIST_DIR}/evaluation_per_draw.cpp # fa<In, Out> of a prob<> input, per draw
+  ${CMAKE_CURRENT_LIST_DIR}/train_continuous.cpp # train() of a continuous value
   ${CMAKE_CURRENT_LIST_DIR}/scores.cpp          # score propagation, gradients, train() bookkeeping
   ${CMAKE_CURRENT_LIST_DIR}/shipped_kinds.cpp   # the linear and twoLayerNeuronet approximators
   ${CMAKE_CURRENT_LIST_DIR}/adam_step.cpp       # the training step: Adam's update

@@ -12,6 +12,7 @@ struct loss_sum {
   long calls = 0;
 };
 std::map<std::string, loss_sum>& sums() {
+  // The cycle's losses of every net of the process, read by the trace once per cycle.
   static std::map<std::string, loss_sum> s;
   return s;
 }

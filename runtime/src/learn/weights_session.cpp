@@ -15,11 +15,13 @@
 namespace ces::detail {
 
 std::vector<std::weak_ptr<fa_state>>& registry() {
+  // Every approximator of the process, so that --weights saves them all at its end.
   static std::vector<std::weak_ptr<fa_state>> r;
   return r;
 }
 
 std::unique_ptr<weights_session>& session() {
+  // --weights names one file for the whole process.
   static std::unique_ptr<weights_session> s;
   return s;
 }
