@@ -15,6 +15,7 @@
 // Invariant, checked at compile time: the sizes of impl and of the structs saved here are the
 // ones these functions were written for. A new field fails the build until it is saved here.
 #include <ces/error.hpp>
+#include <ces/core_events.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>
@@ -28,7 +29,7 @@ namespace ces {
 
 namespace {
 
-static_assert(sizeof(simulator::impl) == 12216,
+static_assert(sizeof(simulator::impl) == 12320,
               "simulator::impl changed: save and load the new state in sim_snapshot.cpp");
 static_assert(sizeof(sim_stats) == 280,
               "sim_stats changed: save and load the new figures in sim_snapshot.cpp");
@@ -168,8 +169,21 @@ void fields(IO& io, M& m, bool digest) {
   io(m.guide_weave_amplitude), io(m.guide_turn_every), io(m.guide_last_turn_y);
   io(m.guide_session_until), io(m.prog_v), io(m.prog_omega);
   // The trace line being assembled is the trace's, whether a run writes one or not.
-  if (!digest)
+  if (!digest) {
     io(m.head), io(m.line_open), io(m.line_targets), io(m.line_estimates), io(m.line_values);
+    io(m.trace_cycle), io(m.mark.collisions), io(m.mark.deliveries), io(m.mark.requests);
+    io(m.mark.horns), io(m.mark.gesture), io(m.mark.new_gesture), io(m.mark.t);
+    // The core's event counters are the process's (a replay's count from its own start): the
+    // snapshot holds how many the open line has seen so far, and a load sets the marks to match.
+    const core_event_counts now = core_events();
+    std::uint64_t resamples = now.resamples - m.mark.resamples;
+    std::uint64_t fallbacks = now.multiply_fallbacks - m.mark.fallbacks;
+    io(resamples), io(fallbacks);
+    if constexpr (!std::is_const_v<M>) {
+      m.mark.resamples = now.resamples - resamples;
+      m.mark.fallbacks = now.multiply_fallbacks - fallbacks;
+    }
+  }
 }
 
 } // namespace
@@ -189,8 +203,9 @@ void simulator::impl::load_state(std::string_view& in) {
                             recorded_seed, seed));
   fields(r, *this, false);
   if (!trace) line_open = false; // a replay without --trace
-  // The replay's trace starts at the snapshot's cycle: lines of the replay's own start go.
-  if (trace) trace->sink().buffer().clear();
+  // The replay's trace starts at the snapshot's cycle: lines of the replay's own start go, its
+  // header stays.
+  if (trace) trace->sink().buffer() = trace_header();
 }
 
 void simulator::save_state(std::string& out, bool digest) const {
