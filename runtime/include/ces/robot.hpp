@@ -151,9 +151,14 @@ public:
   // appended to `out` as bytes, and restored from them (consumed from `in`). `digest`: only
   // what the run's course depends on (not measurements such as the process's memory), for the
   // per-cycle check of a replay. A robot that does not override them cannot be replayed
-  // (ces::error).
-  virtual void save_state(std::string& out, bool digest) const;
-  virtual void load_state(std::string_view& in);
+  // (ces::error). Inline, as every member here, so that a robot built without the runtime
+  // library (libces_ros.so) has the interface's vtable.
+  virtual void save_state(std::string&, bool) const {
+    throw error("this robot cannot record snapshots: only the simulator can be replayed");
+  }
+  virtual void load_state(std::string_view&) {
+    throw error("this robot cannot restore snapshots: only the simulator can be replayed");
+  }
   // A replay stopped: the cycle in progress is not part of the replayed run's trace.
   virtual void stop_replay() {}
 };

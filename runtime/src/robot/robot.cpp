@@ -31,12 +31,14 @@ namespace ces {
 namespace {
 
 std::unique_ptr<robot>& robot_slot() {
+  // One per process: the robot calls (GETSONAR, ...) are free functions of the program.
   static std::unique_ptr<robot> r;
   return r;
 }
 
 // GETTARGET's binding table: empty until the program binds its names (bind_target).
 std::map<std::string, target_channel, std::less<>>& bindings() {
+  // One per process, as the robot: GETTARGET names are the program's, bound once.
   static std::map<std::string, target_channel, std::less<>> b;
   return b;
 }
@@ -48,6 +50,7 @@ struct handout {
   bool matched;
 };
 std::deque<handout>& handouts() {
+  // Beside the robot it belongs to (cleared by set_robot): .train() finds its target here.
   static std::deque<handout> h;
   return h;
 }
@@ -255,13 +258,6 @@ void record_train(std::span<const double> values, std::span<const double> weight
 
 void trace_values(std::string_view name, std::span<const double> values) {
   if (has_robot()) current_robot().note_trace_values(name, values);
-}
-
-void robot::save_state(std::string&, bool) const {
-  throw error("this robot cannot record snapshots: only the simulator can be replayed");
-}
-void robot::load_state(std::string_view&) {
-  throw error("this robot cannot restore snapshots: only the simulator can be replayed");
 }
 
 namespace detail {
