@@ -100,6 +100,7 @@ ros_robot::~ros_robot() {
 }
 
 void ros_robot::init_ros(const ros_robot_options& o) {
+  // ros::init may run once per process.
   static bool initialised = false;
   if (initialised) return;
   ros::M_string remap;

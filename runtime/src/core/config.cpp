@@ -68,6 +68,7 @@ struct engine_state {
 };
 
 engine_state& state() {
+  // The one random engine of the process (spec: one stream, so one seed gives one run).
   static engine_state s;
   return s;
 }
@@ -93,6 +94,7 @@ bool& training_flag() {
 } // namespace
 
 runtime_config& config() {
+  // The process's configuration (CES_SAMPLES, CES_SEED, ... read once at first use).
   static runtime_config c = [] {
     keep_freed_memory();
     runtime_config r;
@@ -123,6 +125,7 @@ scalar_engine::result_type scalar_engine::operator()() {
 }
 
 scalar_engine& engine() {
+  // The scalar draws share the engine's seed: one per process, as the engine.
   static scalar_engine e;
   return e;
 }

@@ -173,6 +173,7 @@ double gaussian_variance(const gaussian& g) {
 }
 
 bool parametric_enabled() {
+  // CES_PARAMETRIC is the process's environment: read once.
   static const bool env_off = [] {
     const char* v = std::getenv("CES_PARAMETRIC");
     return v && std::strcmp(v, "0") == 0;

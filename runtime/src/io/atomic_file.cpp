@@ -54,6 +54,7 @@ atomic_file::atomic_file(const std::string& path, std::string doing, std::string
   const std::string base = target.filename().string();
   if (base.empty() || base == "." || base == "..") throw error(doing_ + ": not a file name");
 
+  // Process-wide, so that two temporaries of one process never share a name.
   static std::atomic<unsigned> counter{0};
   for (int attempt = 0; attempt < 1000 && fd_ < 0; ++attempt) {
     tmp_ = (dir /

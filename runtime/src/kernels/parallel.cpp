@@ -32,6 +32,7 @@ std::size_t default_threads() {
 }
 
 std::atomic<std::size_t>& thread_setting() {
+  // The process's setting (CES_THREADS), read by every parallel loop.
   static std::atomic<std::size_t> n{default_threads()};
   return n;
 }
@@ -124,6 +125,7 @@ private:
 };
 
 pool& the_pool() {
+  // One pool per process: its threads outlive every loop, so a loop does not pay for them.
   static pool p;
   return p;
 }

@@ -31,6 +31,7 @@ struct stream_block {
 // Whether the stream is ARS-7 on AES-NI (x86-64 CPUs with AES-NI) rather than Philox4x64-10.
 inline bool engine_uses_aesni() {
 #if defined(__x86_64__)
+  // The CPU does not change while the process runs: asked once.
   static const bool yes = __builtin_cpu_supports("aes");
   return yes;
 #else

@@ -22,6 +22,7 @@ struct watch_entry {
   watch_reader read;
 };
 std::map<std::string, watch_entry, std::less<>>& registry() {
+  // One per process: the robot that writes the trace reads the program's marks.
   static std::map<std::string, watch_entry, std::less<>> r;
   return r;
 }

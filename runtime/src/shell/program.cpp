@@ -23,15 +23,18 @@ namespace ces {
 namespace {
 
 std::vector<std::string>& program_args() {
+  // The command line is the process's: read by ces::args() anywhere in the program.
   static std::vector<std::string> a;
   return a;
 }
 std::string& weights_path() {
+  // --weights: the session saves there at the process's end.
   static std::string p;
   return p;
 }
 
 detail::replay_settings& replay_flags() {
+  // --snapshots/--replay/--stop-at: the run's, read when the program reaches its main loop.
   static detail::replay_settings r;
   return r;
 }
@@ -232,6 +235,7 @@ int run_program(int argc, char** argv, int (*user_main)()) {
 int run_program(int argc, char** argv, int (*user_main)(int, char**)) {
   const int p = parse_flags(argc, argv);
   if (p) return p == 1 ? 0 : 2;
+  // argv for a program's own main(argc, argv): it must outlive the program's run.
   static std::vector<std::string> storage;
   static std::vector<char*> pointers;
   storage.assign(1, argc > 0 && argv[0] ? argv[0] : "program");

@@ -61,6 +61,7 @@ struct controller {
 };
 
 controller& ctl() {
+  // One per process: a run records or replays as a whole, and the program's cycles call here.
   static controller c;
   return c;
 }

@@ -64,6 +64,7 @@ void* ros_plugin_symbol(const char* symbol) {
 namespace {
 
 create_fn load_plugin() {
+  // A library is opened once per process: dlopen again would return the same handle.
   static const create_fn create =
       reinterpret_cast<create_fn>(ros_plugin_symbol("ces_ros_create_robot"));
   return create;

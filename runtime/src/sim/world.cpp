@@ -254,6 +254,7 @@ std::string_view default_world_json() {
 }
 
 const world& default_world() {
+  // Parsed once: the built-in text never changes.
   static const world w = parse_world(default_world_json_text(), "built-in corridor world");
   return w;
 }
