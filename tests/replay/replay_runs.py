@@ -55,6 +55,15 @@ def check_bad_snapshots(flags, snaps, stop):
     print("bad snapshot directories and another seed: refused")
 
 
+def trace_parts(lines, what):
+    """A version-1 trace's header and its cycle rows (docs/trace-format.md), its end line checked."""
+    if not lines or not lines[0].startswith('{"format":"ces-trace"'):
+        sys.exit(f"{what}: the trace does not start with a ces-trace header")
+    if not lines[-1].startswith('{"end":true'):
+        sys.exit(f"{what}: the trace has no end line")
+    return lines[0], lines[1:-1]
+
+
 def lines_match(original, replayed, what):
     if not replayed:
         sys.exit(f"{what}: the replay wrote no line")
@@ -106,11 +115,15 @@ else:
 
     if report("plain.json") != report("recorded.json"):
         sys.exit("recording snapshots changed the run's report")
-    original = open(os.path.join(out, "recorded.jsonl")).read().splitlines()
+    header, original = trace_parts(open(os.path.join(out, "recorded.jsonl")).read().splitlines(),
+                                   "the recorded run")
     for stop in ("450", "180s"):
         trace = os.path.join(out, f"replay-{stop}.jsonl")
         p = run(*flags, "--replay", snaps, "--stop-at", stop, "--trace", trace)
-        replayed = open(trace).read().splitlines()
+        replayed_header, replayed = trace_parts(open(trace).read().splitlines(),
+                                                f"mail, --stop-at {stop}")
+        if replayed_header != header:
+            sys.exit(f"mail, --stop-at {stop}: the replay's trace header is not the run's")
         lines_match(original, replayed, f"mail, --stop-at {stop}")
         if "from '" not in p.stderr:
             sys.exit(f"--stop-at {stop} did not start from a snapshot:\n{p.stderr}")
