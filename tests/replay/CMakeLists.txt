@@ -17,6 +17,10 @@ if(CES_GDB)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_gdb.py ${CES_GDB}
                    $<TARGET_FILE:ces_replay_small> ${PROJECT_SOURCE_DIR}/runtime/share/ces/gdb/ces_printers.py
                    ${CMAKE_CURRENT_BINARY_DIR}/gdb)
+  # On samples (CES_PARAMETRIC=0): the printer's statistics of samples and weights are what the
+  # test compares; a Gaussian-form prob prints its parameters (docs/debugging.md).
+  set_tests_properties("replay: gdb stops a replay in the .ces file and prints a prob<> with the CES printer"
+                       PROPERTIES ENVIRONMENT CES_PARAMETRIC=0)
 endif()
 
 if(TARGET mail)

@@ -45,7 +45,6 @@ const char* form_name(prob_form f); // "exact", "sampled", "gaussian"
 
 namespace detail {
 
-double gaussian_variance(const gaussian& g);
 // Whether NORMAL1D returns the Gaussian form: config().parametric and not CES_PARAMETRIC=0.
 bool parametric_enabled();
 // NORMAL1D(mean, variance) in the Gaussian form, variance > 0 (library.cpp checks the arguments).

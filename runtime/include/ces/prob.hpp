@@ -200,6 +200,10 @@ using gaussian_ptr = std::shared_ptr<const gaussian>;
 const std::vector<double>& gaussian_values(const gaussian& g); // the N samples, computed once
 std::size_t gaussian_size(const gaussian& g);
 double gaussian_mean(const gaussian& g);
+// A Gaussian form restored from a snapshot (replay.hpp): its parameters and its N samples as the
+// recorded run had them, so that closed forms and samples both continue bit for bit.
+prob<double> gaussian_restored(double mean, double variance, std::vector<double> samples);
+double gaussian_variance(const gaussian& g);
 
 } // namespace detail
 

@@ -21,19 +21,19 @@
 // A cycle is one pass through the top of the main loop, counted from 0.
 //
 // What a variable's snapshot holds (snapshot_of): a prob<T> its values, weights and state
-// (T trivially copyable, e.g. a number or a pose, or a std::vector of numbers); std::vector of arithmetic and std::string their
-// elements; a trivially copyable value its bytes (cesc sends a type with pointers to
-// snapshot_unsupported instead: an address is not state); an fa<> nothing, because outside
-// training its parameters are the weight file's (training runs cannot be recorded). Anything
-// else is unsupported: a run asked to record or replay it fails before the program starts its
-// loop, naming the variable.
+// (T trivially copyable, e.g. a number or a pose, or a std::vector of numbers); std::vector of
+// arithmetic and std::string their elements; a trivially copyable value its bytes (cesc sends a
+// type with pointers to snapshot_unsupported instead: an address is not state); an fa<> nothing,
+// because outside training its parameters are the weight file's (training runs cannot be recorded).
+// Anything else is unsupported: a run asked to record or replay it fails before the program starts
+// its loop, naming the variable.
 #pragma once
 
 #include <ces/prob.hpp>
 
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
-#include <concepts>
 #include <cstring>
 #include <initializer_list>
 #include <string>
@@ -59,6 +59,12 @@ struct prob_access {
   static std::vector<double>& weights(prob<T>& p) { return p.weights_; }
   static bool& exact(prob<T>& p) { return p.exact_; }
   static bool plain(const prob<T>& p) { return !p.density_ && !p.scores_; }
+  static const detail::gaussian_ptr* gauss(const prob<T>& p) {
+    if constexpr (std::is_same_v<T, double>)
+      return p.gauss_ ? &p.gauss_ : nullptr;
+    else
+      return nullptr;
+  }
 };
 
 inline void put_raw(std::string& out, const void* p, std::size_t n) {
@@ -150,6 +156,18 @@ struct snapshot_io<prob<T>> {
     auto& x = *const_cast<prob<T>*>(static_cast<const prob<T>*>(p));
     if constexpr (supported) {
       if (!prob_access<T>::plain(x)) return false;
+      if constexpr (std::is_same_v<T, double>)
+        if (const detail::gaussian_ptr* g = prob_access<T>::gauss(x)) {
+          // The Gaussian form: its parameters and its samples (computed now, the same numbers
+          // the run computes whenever it reads them).
+          const char form = 2;
+          put_raw(out, &form, 1);
+          const double m = gaussian_mean(**g), v = gaussian_variance(**g);
+          put_raw(out, &m, sizeof m);
+          put_raw(out, &v, sizeof v);
+          put_value(out, gaussian_values(**g));
+          return true;
+        }
       const char exact = prob_access<T>::exact(x) ? 1 : 0;
       put_raw(out, &exact, 1);
       const std::vector<T>& values = prob_access<T>::values(x);
@@ -165,6 +183,17 @@ struct snapshot_io<prob<T>> {
       prob<T> x; // a point mass: no density, no scores
       char exact = 0;
       get_raw(in, &exact, 1);
+      if constexpr (std::is_same_v<T, double>)
+        if (exact == 2) { // the Gaussian form
+          double m = 0, v = 0;
+          get_raw(in, &m, sizeof m);
+          get_raw(in, &v, sizeof v);
+          std::vector<double> samples;
+          get_value(in, samples);
+          if (samples.empty()) get_raw(in, nullptr, in.size() + 1);
+          *static_cast<prob<T>*>(p) = gaussian_restored(m, v, std::move(samples));
+          return;
+        }
       prob_access<T>::exact(x) = exact != 0;
       std::uint64_t n = 0;
       get_raw(in, &n, sizeof n);

@@ -16,6 +16,7 @@
 // Light header: no Eigen, no robot or simulator headers.
 #pragma once
 
+#include <ces/observe.hpp>
 #include <ces/prob.hpp>
 
 #include <cstddef>
@@ -35,6 +36,10 @@ enum class watch_kind { real, integer, vector };
 struct watch_values {
   std::vector<double> values, weights;
   std::size_t n = 0, dim = 1;
+  // A Gaussian's mean and sd are its parameters (gaussian.hpp), not its samples' statistics: the
+  // summary reports those, as mean() and stddev() in the program do.
+  bool parametric = false;
+  double mean = 0, sd = 0;
 };
 using watch_reader = void (*)(const void* variable, watch_values& out);
 
@@ -91,6 +96,13 @@ void watch(std::string_view name, const prob<T>& variable) {
                         out.dim = 1;
                         out.values.assign(x.values().begin(), x.values().end());
                         out.weights = x.weights();
+                        out.parametric = false;
+                        if constexpr (std::is_same_v<T, double>)
+                          if (x.gaussian_form()) {
+                            out.parametric = true;
+                            out.mean = ces::mean(x);
+                            out.sd = ces::stddev(x);
+                          }
                       });
   }
 }

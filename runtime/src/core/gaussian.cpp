@@ -172,6 +172,21 @@ double gaussian_variance(const gaussian& g) {
   return g.variance;
 }
 
+prob<double> gaussian_restored(double mean, double variance, std::vector<double> samples) {
+  auto g = std::make_shared<gaussian>();
+  g->mean = mean;
+  g->variance = variance;
+  g->log_norm = -0.5 * std::log(2.0 * M_PI * variance);
+  g->n = samples.size();
+  g->k = gaussian::kind::draw;
+  g->draw_mean = mean;
+  g->draw_sd = std::sqrt(variance);
+  g->samples = std::move(samples);
+  std::call_once(g->once, [] {}); // the samples are there: nothing left to compute
+  g->ready = true;
+  return prob<double>::from_gaussian(std::move(g));
+}
+
 bool parametric_enabled() {
   // CES_PARAMETRIC is the process's environment: read once.
   static const bool env_off = [] {

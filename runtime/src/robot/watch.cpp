@@ -60,6 +60,10 @@ watch_summary summarise(std::string name, watch_kind kind, const watch_values& v
       s.sd[d] += w(i) / total * e * e;
     }
   for (double& x : s.sd) x = std::sqrt(x);
+  if (v.parametric) {
+    s.mean[0] = v.mean;
+    s.sd[0] = v.sd;
+  }
   // Systematic picks by weight at the fixed offsets (k + 0.5) / m: deterministic, and a heavy
   // sample is picked as often as its weight says; repeated picks merge into one weighted sample.
   const std::size_t m = std::min(max_samples, v.n);

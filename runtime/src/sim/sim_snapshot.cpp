@@ -202,9 +202,15 @@ void simulator::impl::load_state(std::string_view& in) {
     throw error(fmt::format("the snapshot is of a simulator with seed {}, this one has seed {}",
                             recorded_seed, seed));
   fields(r, *this, false);
-  if (!trace) line_open = false; // a replay without --trace
-  // The replay's trace starts at the snapshot's cycle: lines of the replay's own start go, its
-  // header stays.
+  // The line open at the snapshot began before it: part of its events (the core's resamplings
+  // and fallbacks) happened in the recorded process. The replay's trace starts with the first scan
+  // that begins after the snapshot, whose every key the replay computes itself. Lines of the
+  // replay's own start go; its header stays.
+  if (line_open) ++trace_cycle; // its number is the dropped line's
+  line_open = false;
+  line_targets.clear();
+  line_estimates.clear();
+  line_values.clear();
   if (trace) trace->sink().buffer() = trace_header();
 }
 

@@ -52,6 +52,26 @@ def _short(xs):
     return "[" + ", ".join("%.6g" % x for x in xs[:SHOWN]) + (", ..." if len(xs) > SHOWN else "") + "]"
 
 
+def _gaussian(v):
+    """The Gaussian form of a prob<double> (docs/language.md, "Parametric form"): its mean and
+    sd when the runtime was built with debug information, else what it is; None when v is not
+    one."""
+    try:
+        ptr = v["gauss_"]["_M_ptr"]
+    except gdb.error:
+        return None
+    if int(ptr) == 0:
+        return None
+    try:
+        g = ptr.dereference()
+        mean, var, n = float(g["mean"]), float(g["variance"]), int(g["n"])
+        return "prob<double> gaussian: mean %r, sd %.6g (%d samples when read)" % (
+            mean, math.sqrt(var), n)
+    except gdb.error:
+        return ("prob<double> gaussian (its mean and variance are in the runtime, built without "
+                "debug information: print ces::mean(x) or build it with -g)")
+
+
 class ProbPrinter:
     """ces::prob<T>: its state, size, mean, sd, effective sample size, first samples/weights."""
 
@@ -61,6 +81,9 @@ class ProbPrinter:
     def to_string(self):
         v = self.val
         t = v.type.strip_typedefs().template_argument(0)
+        gauss = _gaussian(v)
+        if gauss is not None:
+            return gauss
         exact = bool(v["exact_"])
         kind = "exact" if exact else "sampled"
         noun = "atoms" if exact else "samples"
