@@ -12,8 +12,8 @@
 #include <sstream>
 #include <system_error>
 
-#include <ces/atomic_file.hpp>
 #include "kernels/fnv1a.hpp"
+#include <ces/atomic_file.hpp>
 
 namespace ces::detail {
 

@@ -14,8 +14,8 @@
 //
 // Invariant, checked at compile time: the sizes of impl and of the structs saved here are the
 // ones these functions were written for. A new field fails the build until it is saved here.
-#include <ces/error.hpp>
 #include <ces/core_events.hpp>
+#include <ces/error.hpp>
 #include <ces/sim.hpp>
 
 #include <fmt/format.h>
