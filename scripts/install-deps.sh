@@ -16,7 +16,7 @@ packages=(
   libyaml-cpp-dev zlib1g-dev libpng-dev     # localization: map YAML, gzip laser logs, PNG maps
   python3 python3-numpy python3-matplotlib gnuplot-nox  # numpy peer benchmark, figures
   python3-sklearn                           # the wall-following peers (scripts/wall-following.sh)
-  nodejs npm chromium                       # ces-view (npm ci + esbuild at build time) and its browser test
+  nodejs chromium                           # ces-view (npm ci + esbuild at build time) and its browser test
   slurm-wlm munge                           # ces-sweep's Slurm backend and its one-node test (docs/sweeps.md)
   # the ROS backend, ces_sim_node and their tests (docs/ros.md): Debian's ROS 1
   ros-core ros-core-dev libroscpp-dev librosbag-dev libtf2-msgs-dev   # librosbag-dev, libtf2-msgs-dev: also ces-log2bag
@@ -24,6 +24,9 @@ packages=(
   libstd-msgs-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libros-rosgraph-msgs-dev
   libtf2-ros-dev libtf2-geometry-msgs-dev libstd-srvs-dev                # ces_mcl_node (tf, amcl's service)
 )
+# npm: Debian's package, unless the installed Node.js brings its own (NodeSource's nodejs does, and
+# conflicts with Debian's npm).
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
