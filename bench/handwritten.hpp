@@ -16,11 +16,21 @@
 
 namespace ces::handwritten {
 
-// Sets ces::config().samples for a benchmark's scope.
+// Sets ces::config().samples for a benchmark's scope, and the sampled representation
+// (config().parametric off): these cases measure the runtime's sampled path, as the baselines
+// sample; bench/gaussian_bench.cpp measures the Gaussian form.
 struct sample_count {
-  explicit sample_count(std::size_t n) : old(ces::config().samples) { ces::config().samples = n; }
-  ~sample_count() { ces::config().samples = old; }
+  explicit sample_count(std::size_t n)
+      : old(ces::config().samples), old_parametric(ces::config().parametric) {
+    ces::config().samples = n;
+    ces::config().parametric = false;
+  }
+  ~sample_count() {
+    ces::config().samples = old;
+    ces::config().parametric = old_parametric;
+  }
   std::size_t old;
+  bool old_parametric;
 };
 
 // The range of v and Silverman's rule-of-thumb bandwidth (1.06 sd n^-1/5, at least `floor`):
