@@ -22,8 +22,6 @@ namespace ces::detail {
 
 namespace {
 
-constexpr double neg_inf = -std::numeric_limits<double>::infinity();
-constexpr double log_sqrt_2pi = 0.91893853320467274178;
 constexpr std::size_t max_grid = 1u << 16;
 
 // Linear binning of the weighted samples onto the grid, and their count per cell. Functions of

@@ -27,10 +27,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <vector>
 
 namespace ces::detail {
+
+inline constexpr double neg_inf = -std::numeric_limits<double>::infinity();
+inline constexpr double log_sqrt_2pi = 0.91893853320467274178; // log(sqrt(2 pi))
 
 class kde1d {
 public:

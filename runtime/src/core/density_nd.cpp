@@ -14,12 +14,6 @@
 #include "core/density.hpp"
 
 namespace ces::detail {
-namespace {
-
-constexpr double neg_inf = -std::numeric_limits<double>::infinity();
-constexpr double log_sqrt_2pi = 0.91893853320467274178;
-
-} // namespace
 
 kde_nd::kde_nd(const std::vector<std::vector<double>>& values, const double* weights) {
   const std::size_t n = values.size();

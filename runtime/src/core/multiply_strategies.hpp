@@ -15,14 +15,11 @@
 #include <ces/prob.hpp>
 
 #include <functional>
-#include <limits>
 #include <vector>
 
+#include "core/density.hpp" // kde1d, neg_inf
+
 namespace ces::detail {
-
-class kde1d;
-
-inline constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 
 // ---- multiply_weights.cpp: the weights and scores every strategy computes ----
 // Divides the weights by their sum and returns their effective sample size, in the one pass.
