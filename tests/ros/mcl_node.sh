@@ -45,10 +45,31 @@ ros_wait_topic /amcl_pose 30 || fail "the node did not advertise amcl_pose: $(ca
 ros_bg "$out/record.log" /usr/lib/rosbag/record -O "$out/poses.bag" /amcl_pose /particlecloud \
   __name:=recorder
 record_pid=$ros_last_pid
-sleep 2 # the recorder subscribes
-timeout 300 rosbag play --clock -r "$rate" -d 1 "$out/log.bag" >"$out/play.log" 2>&1 ||
-  fail "rosbag play: $(tail -c 300 "$out/play.log")"
-sleep 3 # the last scans are filtered and recorded
+# A counter beside the recorder: the test ends the recording once every scan's pose is out, not
+# after a fixed sleep (a loaded machine filters the last scans later).
+# (rospy.AnyMsg: the count needs no message classes, which Debian's rostopic lacks.)
+ros_bg "$out/count.csv" /usr/bin/python3 -u -c '
+import rospy
+rospy.init_node("counter", disable_signals=False)
+rospy.Subscriber("/amcl_pose", rospy.AnyMsg, lambda m: print(1, flush=True), queue_size=1000)
+rospy.spin()'
+
+sleep 2 # the recorder and the counter subscribe
+# --wait-for-subscribers: no scan is published before the node (and the recorder) listen.
+timeout 300 rosbag play --clock -r "$rate" -d 1 --wait-for-subscribers "$out/log.bag" \
+  >"$out/play.log" 2>&1 || fail "rosbag play: $(tail -c 300 "$out/play.log")"
+# Every scan gives a pose, except with amcl's defaults, whose update thresholds skip scans: then
+# the count must stand still for 3 s. At most 60 s either way.
+expected=$scans last=-1 still=0
+[[ ${AMCL_DEFAULTS:-0} == 1 ]] && expected=$((scans + 1))
+for _ in $(seq 1 600); do
+  n=$(grep -c '^[0-9]' "$out/count.csv" || true)
+  (( n >= expected )) && break
+  if (( n == last )); then still=$((still + 1)); else still=0 last=$n; fi
+  (( still >= 30 && expected > scans )) && break
+  sleep 0.1
+done
+sleep 1 # the recorder writes what the counter has seen
 ros_stop "$record_pid"
 ros_mine "$node_pid" || fail "the node ended early: $(cat "$out/node.log")"
 ros_stop "$node_pid"
