@@ -84,7 +84,7 @@ if(TARGET mail AND TARGET mail_sensors)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mail.sh $<TARGET_FILE:ces_sim_node>
                    $<TARGET_FILE:mail> $<TARGET_FILE:mail_sensors> ${CMAKE_CURRENT_BINARY_DIR}/mail)
   set_tests_properties("ros: the mail robot trained in-process delivers through ROS for 600 s, no collision"
-                       PROPERTIES TIMEOUT 600 COST 120)
+                       PROPERTIES TIMEOUT 900 COST 120)
 endif()
 
 # ces_mcl_node (ces-mcl --robot ros) against a robot standing still in a room: the happy path

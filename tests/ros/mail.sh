@@ -16,7 +16,9 @@ start=$SECONDS
 if [[ -n ${CES_ROS_MAIL_WEIGHTS:-} ]]; then
   cp "$CES_ROS_MAIL_WEIGHTS" "$out/weights.json" # the comparison again, with weights at hand
 else
-  CES_GUIDE_WEAVE=1.5 CES_GUIDE_TURN_EVERY=5 timeout 400 "$mail" --train --time "$train" --seed 101 \
+  # The guided run takes ~140 s of one core alone; the guard is for a hang, not a speed bar (a
+  # machine shared with other builds has needed over 400 s).
+  CES_GUIDE_WEAVE=1.5 CES_GUIDE_TURN_EVERY=5 timeout 800 "$mail" --train --time "$train" --seed 101 \
     --weights "$out/weights.json" --trace "$out/train.trace" --report "$out/train.json" ||
     fail "the guided data run exited with $?"
   timeout 300 "$sensors" --train --seed 101 --weights "$out/weights.json" -- "$out/train.trace" 5 ||
