@@ -43,6 +43,7 @@ add_library(ces_runtime
   src/core/truncate.cpp
   src/robot/robot.cpp
   src/robot/watch.cpp
+  src/robot/trace_json.cpp
   src/shell/default_robot.cpp
   src/shell/program.cpp
   src/shell/replay.cpp

@@ -30,3 +30,12 @@ if(TARGET mail)
   set_tests_properties("replay: the mail robot replayed to a cycle and to a time writes the recorded trace rows"
                        PROPERTIES COST 40)
 endif()
+
+if(TARGET ces_mcl)
+  add_test(NAME "replay: ces-mcl on a log, in each mode, replayed to a cycle writes the recorded trace rows"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_runs.py mcl
+                   $<TARGET_FILE:ces_mcl> ${CMAKE_CURRENT_BINARY_DIR}/mcl
+                   ${PROJECT_SOURCE_DIR}/data/radish/short/intel-first150.log.gz)
+  set_tests_properties("replay: ces-mcl on a log, in each mode, replayed to a cycle writes the recorded trace rows"
+                       PROPERTIES COST 30)
+endif()

@@ -3,6 +3,7 @@
 
   replay_runs.py small PROGRAM DIR   the small program: its printed lines
   replay_runs.py mail PROGRAM DIR    the mail robot: its trace rows and its report
+  replay_runs.py mcl PROGRAM DIR LOG ces-mcl on a log, in each mode: its trace rows and outputs
 
 A replay must print (or trace) exactly the recorded run's lines from its snapshot's cycle to its
 stop; recording must not change the run; a foreign, old, truncated or corrupt snapshot and a
@@ -98,6 +99,50 @@ if mode == "small":
     run(*flags, "--stop-at", "12x", expect=1)
     refused([*flags, "--replay", snaps, "--stop-at", "500"], ["before reaching --stop-at 500"])
     check_bad_snapshots(flags, snaps, "250")
+elif mode == "mcl":
+    log = sys.argv[4]
+    # Each mode on the short log: a recording leaves the outputs and the trace as they were; a
+    # replay to a middle cycle (and, tracking, to a time) traces the recorded rows from its
+    # snapshot on, string for string.
+    for name, particles in (("tracking", "500"), ("global", "3000"), ("kidnapped", "3000")):
+        d = os.path.join(out, name)
+        os.makedirs(d)
+        snaps = os.path.join(d, "snaps")
+        flags = ["--log", log, "--mode", name, "--particles", particles, "--seed", "5"]
+        run(*flags, "--out", os.path.join(d, "plain"), "--trace", os.path.join(d, "plain.trace"))
+        run(*flags, "--out", os.path.join(d, "rec"), "--trace", os.path.join(d, "rec.trace"),
+            "--snapshots", snaps, "--snapshot-every", "40")
+        for f in ("trajectory.csv", "plain.trace"):
+            a = open(os.path.join(d, "plain", f) if f != "plain.trace" else os.path.join(d, f)).read()
+            b = open(os.path.join(d, "rec", f) if f != "plain.trace" else os.path.join(d, "rec.trace")).read()
+            if a != b:
+                sys.exit(f"mcl {name}: recording snapshots changed {f}")
+        header, original = trace_parts(open(os.path.join(d, "rec.trace")).read().splitlines(),
+                                       f"mcl {name}")
+        rows = [json.loads(r) for r in original]
+        if [r["cycle"] for r in rows] != list(range(len(rows))) or len(rows) < 100:
+            sys.exit(f"mcl {name}: {len(rows)} rows, not numbered 0, 1, ...")
+        stops = ["100"] + ([f"{rows[110]['t']}s"] if name == "tracking" else [])
+        for stop in stops:
+            trace = os.path.join(d, f"replay-{stop}.trace")
+            p = run(*flags, "--out", os.path.join(d, "replay"), "--replay", snaps, "--stop-at", stop,
+                    "--trace", trace)
+            replayed_header, replayed = trace_parts(open(trace).read().splitlines(),
+                                                    f"mcl {name}, --stop-at {stop}")
+            if replayed_header != header:
+                sys.exit(f"mcl {name}, --stop-at {stop}: the replay's trace header is not the run's")
+            first = lines_match(original, replayed, f"mcl {name}, --stop-at {stop}")
+            # A time stops at the first cycle whose reading is at least that late.
+            end = 100 if stop == "100" else next(i for i, r in enumerate(rows) if r["t"] >= rows[110]["t"])
+            if first != 80 or first + len(replayed) != end or "cycle-000000080.snap" not in p.stderr:
+                sys.exit(f"mcl {name}, --stop-at {stop}: expected the rows of cycles 80-{end - 1} "
+                         f"from the snapshot of cycle 80, got {first}-{first + len(replayed) - 1}:\n{p.stderr}")
+            if os.path.exists(os.path.join(d, "replay", "report.json")):
+                sys.exit(f"mcl {name}: a stopped replay wrote the run's report")
+        if name == "tracking":
+            check_bad_snapshots(flags, snaps, "100")
+            other = [*flags[:3], "global", *flags[4:]]
+            refused([*other, "--replay", snaps, "--stop-at", "100"], ["another run on a log", "mode global"])
 else:
     weights = os.path.join(out, "weights.json")
     snaps = os.path.join(out, "snaps")

@@ -12,7 +12,8 @@
 // top-level loop; its body must be a compound statement. The variables: main's locals declared
 // at its top level before that loop, the loop's own init variables and the file's globals.
 // Left out, because they are not state of their own: constants (the replay's own initialisation
-// computes them again from the same seed and flags), references, lambdas, and the program's
+// computes them again from the same seed and flags; a const pointer or std::unique_ptr /
+// std::shared_ptr to a mutable object is not one), references, lambdas, and the program's
 // flags (ces::program_flag: the command line sets them). A trivially copyable type that holds a
 // pointer or reference (an address is not state) is registered as unsupported: the runtime
 // refuses to record or replay it, naming it, and a run without the replay flags is unaffected.
@@ -43,6 +44,20 @@ bool holdsAddress(QualType t, int depth = 0) {
     for (const CXXBaseSpecifier& b : rd->bases())
       if (holdsAddress(b.getType(), depth + 1)) return true;
   }
+  return false;
+}
+
+// A const pointer or owning smart pointer to a mutable object: the variable is constant, what it
+// points to is not (ces-mcl's `std::unique_ptr<laser_robot>`), so it is registered all the same.
+bool pointsToMutable(QualType t) {
+  t = t.getCanonicalType();
+  if (t->isPointerType()) return !t->getPointeeType().isConstQualified();
+  if (const auto* sd = dyn_cast_or_null<ClassTemplateSpecializationDecl>(t->getAsCXXRecordDecl()))
+    if (sd->isInStdNamespace() &&
+        (sd->getName() == "unique_ptr" || sd->getName() == "shared_ptr") &&
+        sd->getTemplateArgs().size() >= 1 &&
+        sd->getTemplateArgs()[0].getKind() == TemplateArgument::Type)
+      return !sd->getTemplateArgs()[0].getAsType().isConstQualified();
   return false;
 }
 
@@ -81,8 +96,9 @@ std::string quoted(const std::string& s) {
 
 bool Analyzer::registrable(const VarDecl* v) const {
   const QualType t = v->getType();
-  if (v->getName().empty() || t->isReferenceType() || v->isConstexpr() || t.isConstQualified() ||
-      t.isConstant(ctx_) || isCesClass(t, "program_flag"))
+  if (v->getName().empty() || t->isReferenceType() || v->isConstexpr() ||
+      ((t.isConstQualified() || t.isConstant(ctx_)) && !pointsToMutable(t)) ||
+      isCesClass(t, "program_flag"))
     return false;
   if (const auto* rd = t->getAsCXXRecordDecl(); rd && rd->isLambda()) return false;
   return !t->isDependentType();

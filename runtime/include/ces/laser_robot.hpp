@@ -15,16 +15,19 @@
 // is the odometry pose at the scan's time, in the odometry's own frame.
 #pragma once
 
+#include <ces/error.hpp>
 #include <ces/localization.hpp>
 #include <ces/mcl_run.hpp>
 #include <ces/pose.hpp>
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ces {
@@ -79,6 +82,27 @@ public:
   virtual std::optional<laser_reading> next() = 0;
   // The estimate after the reading next() gave last.
   virtual void publish(const laser_estimate& e) = 0;
+  // The filter drew fresh poses for this share of its particles after the estimate (augmented
+  // MCL's recovery): the log robot's trace lists it; the ROS robot ignores it.
+  virtual void note_recovery(double share) { (void)share; }
+
+  // Snapshots of a recorded run (docs/debugging.md, "Replaying a run"; ces/replay.hpp: a
+  // program's std::unique_ptr<laser_robot> is saved through these): the robot's state appended
+  // to `out` (`digest`: only what the run's course depends on) and restored from `in`; time() the
+  // log time of the reading the next next() hands out (the run's clock for --stop-at Ns);
+  // stop_replay() a replay stopped before the next next(). A robot whose world cannot be rewound
+  // (ROS) keeps these defaults: a recording or replay over it fails at its first cycle.
+  virtual void save_state(std::string& out, bool digest) const {
+    (void)out, (void)digest;
+    throw error("this laser robot cannot be recorded or replayed: a ROS robot's world cannot be "
+                "rewound (docs/debugging.md, \"What cannot be replayed\")");
+  }
+  virtual void load_state(std::string_view& in) {
+    (void)in;
+    throw error("this laser robot cannot restore a snapshot: only a log can be replayed");
+  }
+  virtual double time() const { return -1.0; }
+  virtual void stop_replay() {}
 };
 
 // ---- A recorded log ----
@@ -96,9 +120,33 @@ public:
   std::optional<relocalization> take_relocalization() override;
   std::optional<laser_reading> next() override;
   void publish(const laser_estimate& e) override;
+  void note_recovery(double share) override;
   const mcl_scorer& scorer() const { return scorer_; }
 
+  void save_state(std::string& out, bool digest) const override;
+  void load_state(std::string_view& in) override;
+  double time() const override;
+  void stop_replay() override;
+
 private:
+  // The trace, format v1 with robot "log" (docs/trace-format.md, log_trace.cpp): written to the
+  // program's --trace (default_sim_options().trace_path; empty: none), atomically, when the log
+  // ends or a replay stops. A line opens when next() hands out its step and closes at the next
+  // next() (or at the end), with the watched variables and the events of its cycle.
+  struct trace_line {
+    bool open = false;
+    std::string head;   // the keys known when the line opened and at the estimate
+    std::string events; // restarts, the carry, recoveries so far
+    std::uint64_t resamples = 0, fallbacks = 0; // the core's counts when the line opened
+  };
+  void open_line(const mcl_step& step);
+  void note_restart(const relocalization& r);
+  void note_estimate(const pose2d& estimate, const pose2d& reference);
+  void close_line();
+  void write_trace();
+  std::string trace_header() const;
+  std::string run_identity() const;
+
   const carmen_log* log_;
   const mcl_plan* plan_;
   occupancy_grid map_;
@@ -106,6 +154,11 @@ private:
   mcl_scorer scorer_;
   std::size_t next_step_ = 0;
   bool started_ = false;
+  std::string trace_path_, program_;
+  std::string trace_;     // the header and the closed lines
+  std::size_t lines_ = 0; // the number of the next line (= its cycle)
+  trace_line line_;
+  bool written_ = false;
 };
 
 // ---- ROS (libces_ros.so) ----
@@ -119,8 +172,9 @@ struct ros_laser_options {
   std::function<occupancy_grid(const std::string& yaml_path)> read_map;
 };
 
-// The version of ros_laser_options' layout that libces_ros.so and the program must agree on.
-inline constexpr int ros_laser_plugin_abi = 1;
+// The version of ros_laser_options' layout and of laser_robot's virtual members that libces_ros.so
+// and the program must agree on.
+inline constexpr int ros_laser_plugin_abi = 2;
 
 // Loads libces_ros.so (where ces/ros.hpp says) and creates the ROS laser robot. Throws
 // ces::error naming every place tried when it is not there.

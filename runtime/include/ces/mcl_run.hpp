@@ -113,6 +113,10 @@ public:
   progress_line(std::string what, std::size_t total);
   void update(std::size_t done, std::string_view detail = {});
   void finish(); // ends the line (a terminal only)
+  // A replayable run's snapshots (ces/replay.hpp) hold nothing of it: the count it shows is the
+  // caller's, and its throttle is the wall clock's, which a replay does not repeat.
+  void save_state(std::string&, bool) const {}
+  void load_state(std::string_view&) {}
 
 private:
   std::string what_;

@@ -25,10 +25,16 @@
 // arithmetic and std::string their elements; a trivially copyable value its bytes (cesc sends a
 // type with pointers to snapshot_unsupported instead: an address is not state); an fa<> nothing,
 // because outside training its parameters are the weight file's (training runs cannot be recorded).
+// An object that keeps its own state (the members save_state(out, digest) and load_state(in), as
+// robots have: ces::laser_robot, ces::progress_line) is saved by them, held directly or through a
+// std::unique_ptr (the pointer is the initialisation's, the pointee's state the snapshot's); its
+// digest part (save_state(out, true)) joins the per-cycle digest, its time() is the run's clock
+// when no ces::robot exists (ces-mcl's log), and its stop_replay() is called at the stop.
 // Anything else is unsupported: a run asked to record or replay it fails before the program starts
 // its loop, naming the variable.
 #pragma once
 
+#include <ces/error.hpp>
 #include <ces/prob.hpp>
 
 #include <concepts>
@@ -36,6 +42,7 @@
 #include <cstdint>
 #include <cstring>
 #include <initializer_list>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -118,6 +125,27 @@ struct snapshot_var {
   // Restores what `save` wrote, consuming it from `in`.
   void (*load)(void* var, std::string_view& in);
   bool supported; // false: a run cannot record or replay this variable
+  // An object with its own state hooks (below), else null: its part of the per-cycle digest,
+  // its clock (seconds; negative: none) and its reaction to the replay's stop.
+  void (*digest)(const void* var, std::string& out) = nullptr;
+  double (*clock)(const void* var) = nullptr;
+  void (*stop)(void* var) = nullptr;
+};
+
+// An object that saves and restores its own state (ces::robot's and ces::laser_robot's members).
+template <class T>
+concept keeps_own_state = std::is_class_v<T> &&
+    requires(const T& c, T& m, std::string& out, std::string_view& in) {
+  c.save_state(out, true);
+  m.load_state(in);
+};
+template <class T>
+concept has_clock = requires(const T& c) {
+  { c.time() } -> std::convertible_to<double>;
+};
+template <class T>
+concept has_stop = requires(T& m) {
+  m.stop_replay();
 };
 
 template <class T>
@@ -207,6 +235,69 @@ struct snapshot_io<prob<T>> {
   }
 };
 
+// An object with its own state hooks, held directly (T) or owned through a std::unique_ptr (the
+// initialisation makes the object again; the snapshot restores what it holds). A null pointer is
+// saved as such and must be null again at the restore.
+template <class P, class T>
+struct own_state_io {
+  static const T* get(const void* p) {
+    if constexpr (std::is_same_v<P, T>)
+      return static_cast<const T*>(p);
+    else
+      return static_cast<const P*>(p)->get();
+  }
+  static T* get(void* p) { return const_cast<T*>(get(static_cast<const void*>(p))); }
+  static bool save(const void* p, std::string& out) {
+    const T* o = get(p);
+    const char present = o ? 1 : 0;
+    put_raw(out, &present, 1);
+    if (o) o->save_state(out, false);
+    return true;
+  }
+  static void load(void* p, std::string_view& in) {
+    char present = 0;
+    get_raw(in, &present, 1);
+    T* o = get(p);
+    if (bool(present) != bool(o))
+      throw error(present ? "a snapshot holds an object that this run's pointer does not have"
+                          : "a snapshot holds a null pointer where this run has an object");
+    if (o) o->load_state(in);
+  }
+  static void digest(const void* p, std::string& out) {
+    if (const T* o = get(p)) o->save_state(out, true);
+  }
+  static double clock(const void* p) {
+    if constexpr (has_clock<T>) {
+      const T* o = get(p);
+      return o ? double(o->time()) : -1.0;
+    }
+    return -1.0;
+  }
+  static void stop(void* p) {
+    if constexpr (has_stop<T>)
+      if (T* o = get(p)) o->stop_replay();
+  }
+};
+
+template <class T>
+requires keeps_own_state<T>
+struct snapshot_io<T> : own_state_io<T, T> {
+  static constexpr bool supported = true;
+};
+template <class T, class D>
+requires keeps_own_state<T>
+struct snapshot_io<std::unique_ptr<T, D>> : own_state_io<std::unique_ptr<T, D>, T> {
+  static constexpr bool supported = true;
+};
+
+template <class T>
+inline constexpr bool own_state_v = false;
+template <class T>
+requires keeps_own_state<T>
+inline constexpr bool own_state_v<T> = true;
+template <class T, class D>
+inline constexpr bool own_state_v<std::unique_ptr<T, D>> = keeps_own_state<T>;
+
 // Outside training an approximator's parameters are the weight file's (or its seeded start):
 // the replay has them already.
 template <class In, class Out>
@@ -220,7 +311,11 @@ template <class T>
 snapshot_var snapshot_of(const char* name, const char* type, T& v) {
   using U = std::remove_cv_t<T>;
   using io = snapshot_io<U>;
-  return {name, type, const_cast<U*>(&v), &io::save, &io::load, io::supported};
+  if constexpr (own_state_v<U>)
+    return {name,          type,        const_cast<U*>(&v), &io::save, &io::load,
+            io::supported, &io::digest, &io::clock,         &io::stop};
+  else
+    return {name, type, const_cast<U*>(&v), &io::save, &io::load, io::supported};
 }
 // A variable cesc knows cannot be saved (a trivially copyable type that holds a pointer).
 template <class T>

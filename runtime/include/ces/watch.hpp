@@ -12,11 +12,13 @@
 //   * the marks end with the run: ces::finish_run() drops them all (the program's variables are
 //     gone by then), so the trace's last line, closed after the program has returned, has none;
 //   * a second watch() of a name replaces the first; names are the trace's keys (any string).
-// The supported value types are double, int (and other integral types) and vector<double>.
+// The supported value types are double, int (and other integral types), vector<double> and
+// pose2d (a localization program's pose: x, y and the heading, whose mean is circular).
 // Light header: no Eigen, no robot or simulator headers.
 #pragma once
 
 #include <ces/observe.hpp>
+#include <ces/pose.hpp>
 #include <ces/prob.hpp>
 
 #include <cstddef>
@@ -29,10 +31,12 @@ namespace ces {
 
 namespace detail {
 
-enum class watch_kind { real, integer, vector };
+enum class watch_kind { real, integer, vector, pose };
 
 // One watched variable's current values as doubles: `values` holds n * dim numbers (sample i's
-// components at i * dim), `weights` n probabilities or none (equal weights).
+// components at i * dim), `weights` n probabilities or none (equal weights). A pose's third
+// component is an angle: its mean is the circular mean, its spread that of the deviations from
+// it wrapped into (-pi, pi] (as ces::mean and ces::covariance of a prob<pose2d>).
 struct watch_values {
   std::vector<double> values, weights;
   std::size_t n = 0, dim = 1;
@@ -40,6 +44,7 @@ struct watch_values {
   // summary reports those, as mean() and stddev() in the program do.
   bool parametric = false;
   double mean = 0, sd = 0;
+  bool pose = false;
 };
 using watch_reader = void (*)(const void* variable, watch_values& out);
 
@@ -72,7 +77,20 @@ void clear_watches();
 template <class T>
 void watch(std::string_view name, const prob<T>& variable) {
   using detail::watch_kind;
-  if constexpr (std::is_same_v<T, std::vector<double>>) {
+  if constexpr (std::is_same_v<T, pose2d>) {
+    detail::add_watch(std::string(name), &variable, watch_kind::pose,
+                      [](const void* p, detail::watch_values& out) {
+                        const auto& x = *static_cast<const prob<T>*>(p);
+                        out.n = x.size();
+                        out.dim = 3;
+                        out.pose = true;
+                        out.values.clear();
+                        out.values.reserve(3 * x.size());
+                        for (const pose2d& s : x.values())
+                          out.values.insert(out.values.end(), {s.x, s.y, s.theta});
+                        out.weights = x.weights();
+                      });
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     detail::add_watch(std::string(name), &variable, watch_kind::vector,
                       [](const void* p, detail::watch_values& out) {
                         const auto& x = *static_cast<const prob<T>*>(p);
@@ -87,7 +105,8 @@ void watch(std::string_view name, const prob<T>& variable) {
                       });
   } else {
     static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>,
-                  "ces::watch: a prob<double>, prob<int> (integral) or prob<vector<double>>");
+                  "ces::watch: a prob<double>, prob<int> (integral), prob<vector<double>> or "
+                  "prob<pose2d>");
     detail::add_watch(std::string(name), &variable,
                       std::is_integral_v<T> ? watch_kind::integer : watch_kind::real,
                       [](const void* p, detail::watch_values& out) {

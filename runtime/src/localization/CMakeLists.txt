@@ -16,6 +16,7 @@ add_library(ces_localization
   mcl_run.cpp           # a localization run on a log: its plan and scores
   mcl_outputs.cpp       # its report, trajectory and picture
   log_laser_robot.cpp   # the laser robot of a recorded log: the plan's steps in, estimates scored
+  log_trace.cpp         # its trace (format v1, robot "log"): the map, the poses, the events
   ros_laser_loader.cpp  # the laser robot of ROS, from libces_ros.so (dlopen)
 )
 add_library(ces::localization ALIAS ces_localization)

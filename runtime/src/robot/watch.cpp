@@ -54,9 +54,20 @@ watch_summary summarise(std::string name, watch_kind kind, const watch_values& v
   s.ess = total * total / sq;
   for (std::size_t i = 0; i < v.n; ++i)
     for (std::size_t d = 0; d < v.dim; ++d) s.mean[d] += w(i) / total * v.values[i * v.dim + d];
+  // A pose's heading: the angle of the weighted mean of unit vectors, deviations wrapped.
+  const std::size_t angle = v.pose && v.dim == 3 ? 2 : v.dim;
+  if (angle < v.dim) {
+    double c = 0, sn = 0;
+    for (std::size_t i = 0; i < v.n; ++i) {
+      c += w(i) * std::cos(v.values[i * v.dim + angle]);
+      sn += w(i) * std::sin(v.values[i * v.dim + angle]);
+    }
+    s.mean[angle] = std::atan2(sn, c);
+  }
   for (std::size_t i = 0; i < v.n; ++i)
     for (std::size_t d = 0; d < v.dim; ++d) {
-      const double e = v.values[i * v.dim + d] - s.mean[d];
+      double e = v.values[i * v.dim + d] - s.mean[d];
+      if (d == angle) e = std::remainder(e, 2 * M_PI);
       s.sd[d] += w(i) / total * e * e;
     }
   for (double& x : s.sd) x = std::sqrt(x);

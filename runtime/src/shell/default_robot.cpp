@@ -13,6 +13,7 @@
 #include <string>
 
 #include "robot/default_robot.hpp"
+#include "robot/trace_json.hpp"
 
 namespace ces {
 
@@ -62,7 +63,7 @@ std::string finish_run() {
       text = empty_report_json();
       write_file_atomically(default_sim_options().report_path, text);
     }
-    if (!default_sim_options().trace_path.empty())
+    if (!default_sim_options().trace_path.empty() && !detail::trace_claimed())
       write_file_atomically(default_sim_options().trace_path, "");
   }
   return text;

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/engine_snapshot.hpp"
 #include "kernels/fnv1a.hpp"
@@ -58,6 +60,8 @@ struct controller {
   std::string start_path;            // replay: the snapshot to restore (empty: none)
   std::string weights_fnv, scratch;
   nlohmann::json ident; // make_identity() at the start
+  // At the stop: the registered objects to tell (their stop_replay), called by end_replay().
+  std::vector<std::pair<void (*)(void*), void*>> stops;
 };
 
 controller& ctl() {
@@ -93,16 +97,26 @@ void check_identity(const nlohmann::json& recorded, const std::string& path) {
                               key, value.dump()));
 }
 
-double robot_time() {
-  return has_robot() ? current_robot().time() : -1.0;
+// The run's clock: the ces::robot's, else the first registered object's that has one (the log
+// robot of ces-mcl), else none (-1).
+double robot_time(const snapshot_var* vars, std::size_t n) {
+  if (has_robot()) return current_robot().time();
+  for (std::size_t k = 0; k < n; ++k)
+    if (vars[k].clock)
+      if (const double t = vars[k].clock(vars[k].address); t >= 0) return t;
+  return -1.0;
 }
 
-std::uint64_t state_digest() {
+// The engine, the robot layer, the ces::robot and the objects that keep their own state: what a
+// run's course depends on (the program's other variables follow from them).
+std::uint64_t state_digest(const snapshot_var* vars, std::size_t n) {
   std::string& b = ctl().scratch;
   b.clear();
   save_engine_state(b);
   save_robot_layer(b);
   if (has_robot()) current_robot().save_state(b, true);
+  for (std::size_t k = 0; k < n; ++k)
+    if (vars[k].digest) vars[k].digest(vars[k].address, b);
   return fnv1a64_bytes(fnv1a64_basis, b.data(), b.size());
 }
 
@@ -197,13 +211,13 @@ bool replay_step(const snapshot_var* vars, std::size_t n) {
             vars[k].name, vars[k].type));
     if (!c.start_path.empty()) restore(vars, n);
   }
-  const double t = robot_time();
+  const double t = robot_time(vars, n);
   if (c.m == mode::record) {
-    c.digests.push_back({t, state_digest()});
+    c.digests.push_back({t, state_digest(vars, n)});
     if (c.cycle >= c.next_due) try_snapshot(vars, n, t);
   } else if (c.m == mode::replay && c.cycle < static_cast<std::int64_t>(c.digests.size())) {
     const cycle_digest& d = c.digests[static_cast<std::size_t>(c.cycle)];
-    if (d.time_s != t || d.state != state_digest())
+    if (d.time_s != t || d.state != state_digest(vars, n))
       throw error(fmt::format(
           "the replay diverged from the recorded run at cycle {} (t = {:.2f} s, recorded "
           "{:.2f} s): its random engine or robot state differs from the recording's in '{}' (a "
@@ -218,6 +232,8 @@ bool replay_step(const snapshot_var* vars, std::size_t n) {
         c.start_path.empty() ? ", run from the start" : fmt::format(", from '{}'", c.start_path);
     std::fprintf(stderr, "%s: replay stopped at cycle %lld%s%s\n", c.s.program.c_str(),
                  static_cast<long long>(c.cycle), at.c_str(), from.c_str());
+    for (std::size_t k = 0; k < n; ++k)
+      if (vars[k].stop) c.stops.emplace_back(vars[k].stop, vars[k].address);
     return true;
   }
   ++c.cycle;
@@ -226,6 +242,7 @@ bool replay_step(const snapshot_var* vars, std::size_t n) {
 
 void end_replay() {
   if (has_robot()) current_robot().stop_replay();
+  for (const auto& [stop, address] : ctl().stops) stop(address);
   throw replay_stopped();
 }
 

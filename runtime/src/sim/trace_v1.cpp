@@ -16,6 +16,7 @@
 #include <cmath>
 #include <iterator>
 
+#include "robot/trace_json.hpp"
 #include "simulator_state.hpp"
 
 namespace ces {
@@ -26,35 +27,6 @@ using ordered_json = nlohmann::ordered_json;
 
 ordered_json point_cm(vec2 p) {
   return ordered_json::array({p.x * 100, p.y * 100});
-}
-
-const char* kind_name(detail::watch_kind k) {
-  switch (k) {
-  case detail::watch_kind::integer:
-    return "int";
-  case detail::watch_kind::vector:
-    return "vector";
-  case detail::watch_kind::real:
-    break;
-  }
-  return "double";
-}
-
-// A number as JSON (shortest round-trip form); non-finite numbers as null.
-void put_number(std::string& buf, double v) {
-  if (std::isfinite(v))
-    fmt::format_to(std::back_inserter(buf), "{}", v);
-  else
-    buf += "null";
-}
-
-void put_numbers(std::string& buf, const std::vector<double>& v) {
-  buf += '[';
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) buf += ',';
-    put_number(buf, v[i]);
-  }
-  buf += ']';
 }
 
 } // namespace
@@ -105,37 +77,10 @@ void simulator::impl::mark_trace_cycle() {
 
 void simulator::impl::trace_cycle_tail(std::string& buf) {
   auto out = std::back_inserter(buf);
-  fmt::format_to(out, ",\"cycle\":{},\"probs\":{{", trace_cycle++);
+  fmt::format_to(out, ",\"cycle\":{},\"probs\":", trace_cycle++);
+  detail::put_watched_probs(buf);
   bool first = true;
-  for (const detail::watch_summary& s : detail::summarise_watched()) {
-    fmt::format_to(out, "{}{}:{{\"kind\":\"{}\",\"n\":{},", first ? "" : ",",
-                   ordered_json(s.name).dump(), kind_name(s.kind), s.n);
-    first = false;
-    const bool vec = s.kind == detail::watch_kind::vector;
-    if (vec) fmt::format_to(out, "\"dim\":{},", s.dim);
-    buf += "\"mean\":";
-    vec ? put_numbers(buf, s.mean) : put_number(buf, s.mean.empty() ? 0.0 : s.mean[0]);
-    buf += ",\"sd\":";
-    vec ? put_numbers(buf, s.sd) : put_number(buf, s.sd.empty() ? 0.0 : s.sd[0]);
-    buf += ",\"ess\":";
-    put_number(buf, s.ess);
-    buf += ",\"samples\":";
-    if (vec) {
-      buf += '[';
-      for (std::size_t i = 0; i * s.dim < s.samples.size(); ++i) {
-        if (i) buf += ',';
-        put_numbers(buf, std::vector<double>(s.samples.begin() + std::ptrdiff_t(i * s.dim),
-                                             s.samples.begin() + std::ptrdiff_t((i + 1) * s.dim)));
-      }
-      buf += ']';
-    } else {
-      put_numbers(buf, s.samples);
-    }
-    buf += ",\"weights\":";
-    put_numbers(buf, s.weights);
-    buf += '}';
-  }
-  buf += "},\"events\":[";
+  buf += ",\"events\":[";
   // What happened between this line's scan and the next one.
   const double t0 = mark.t, t1 = now();
   first = true;
@@ -180,7 +125,7 @@ void simulator::impl::trace_cycle_tail(std::string& buf) {
   first = true;
   for (const net_loss& l : take_training_losses()) {
     fmt::format_to(out, "{}{}:", first ? "" : ",", ordered_json(l.net).dump());
-    put_number(buf, l.loss / double(l.calls));
+    detail::put_number(buf, l.loss / double(l.calls));
     first = false;
   }
   buf += '}';
