@@ -24,7 +24,8 @@ add_custom_command(
 add_custom_command(
   OUTPUT ${_bin}/dist/app.js ${_bin}/dist/app.css
   COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${_bin}/node_modules ${CES_NODE} ${_src}/build.js ${_bin}/dist
-  DEPENDS ${_bin}/npm-ci.stamp ${_src}/build.js ${_src}/src/app.js ${_src}/src/style.css
+  DEPENDS ${_bin}/npm-ci.stamp ${_src}/build.js ${_src}/src/app.js ${_src}/src/map_view.js
+          ${_src}/src/style.css
   COMMENT "ces-view: bundling the page")
 add_custom_target(ces_view ALL DEPENDS ${_bin}/dist/app.js ${_bin}/dist/app.css)
 

@@ -2,8 +2,9 @@
 // by puppeteer-core (no browser download), started here and closed in `finally` (killed if it
 // will not close), talking over a pipe (no port). The page, opened from disk (file://), must
 // load with no console error and no failed request; a click on the time slider must change the
-// corridor's particle plot; a click on an event (a collision when the run has one) must move the
-// slider to that event's cycle. A screenshot is kept as the test's artefact.
+// particle plot (the corridor's, or the map's for a log's trace: ces-mcl); a click on an event (a
+// collision when the run has one; a log's carry or restart) must move the slider to that event's
+// cycle. A screenshot is kept as the test's artefact.
 //   node browser.js PAGE_DIR SCREENSHOT.png [--measure]
 // --measure: only load the page (a long trace) and print the time until it was usable.
 'use strict';
@@ -58,7 +59,9 @@ async function main() {
       if (problems.length) fail(problems.join('\n'));
       return;
     }
-    const canvas = () => page.$eval('#corridor', (c) => ({url: c.toDataURL(), particles: Number(c.dataset.particles)}));
+    const plot = (await page.$('#map')) ? '#map' : '#corridor';
+    const canvas = () => page.$eval(plot, (c) => ({url: c.toDataURL(), particles: Number(c.dataset.particles),
+                                                   first: c.dataset.firstParticle}));
     const before = await canvas();
     if (!(before.particles > 0)) fail(`no position particles drawn at cycle 0 (${before.particles})`);
 
@@ -69,15 +72,16 @@ async function main() {
     if (!(moved > 0)) fail(`the slider did not move (value ${moved})`);
     await page.waitForFunction((c) => window.cesView.drawn === c, {timeout: 10000}, moved);
     const after = await canvas();
-    if (after.url === before.url) fail(`the corridor's particle plot did not change from cycle 0 to ${moved}`);
+    if (after.url === before.url) fail(`the particle plot (${plot}) did not change from cycle 0 to ${moved}`);
+    if (plot === '#map' && after.first === before.first) fail(`the map's particles did not move from cycle 0 to ${moved}`);
     if (!(after.particles > 0)) fail(`no position particles drawn at cycle ${moved}`);
     console.log(`slider moved to cycle ${moved}: the particle plot changed (${before.particles} -> ${after.particles} particles)`);
 
     // An event link: a collision if the run has one.
     const kinds = await page.$$eval('a.event-link', (as) => [...new Set(as.map((a) => a.dataset.kind))]);
-    const kind = kinds.includes('collision') ? 'collision' : ['delivery', 'request', 'gesture'].find((k) => kinds.includes(k)) || kinds[0];
+    const kind = kinds.includes('collision') ? 'collision' : ['kidnap', 'delivery', 'request', 'gesture', 'restart'].find((k) => kinds.includes(k)) || kinds[0];
     if (!kind) fail('the page lists no event');
-    if (kind !== 'collision') console.log(`note: the run has no collision; clicking a ${kind} event instead`);
+    if (kind !== 'collision' && plot === '#corridor') console.log(`note: the run has no collision; clicking a ${kind} event instead`);
     const link = await page.$(`a.event-link[data-kind="${kind}"]`);
     const target = Number(await link.evaluate((a) => a.dataset.cycle));
     if (target === moved) fail('the event is at the slider\'s cycle already: the test would prove nothing');

@@ -1,5 +1,6 @@
 // ces-view's command line on bad input (docs/debugging.md): a truncated trace, a foreign file,
-// another version, a damaged line, a directory that is not a ces-view page — each refused with
+// another version, a damaged line, a log's trace without its map or with a map that does not
+// cover its grid, a directory that is not a ces-view page — each refused with
 // the file and line named, exit status 1, the previous page left as it was and no temporary
 // directory left behind. A good trace gives the page.
 //   node cli.js CES_VIEW WORK_DIR
@@ -66,6 +67,35 @@ for (const [name, lines, message] of cases) {
   assert.deepStrictEqual(leftovers(), [], `${name}: temporaries left`);
   console.log(`refused ${name}: ${r.stderr.trim()}`);
 }
+// A log's trace (ces-mcl): its map must cover the grid; the page gets the error over the run.
+const logHeader = {format: 'ces-trace', version: 1, program: 'ces-mcl', robot: 'log', seed: 5,
+  units: {length: 'm', angle: 'rad', time: 's'}, run: {log: 'x.log', mode: 'tracking', steps: 2, particles: 3},
+  map: {resolution: 0.5, origin: [0, 0, 0], width: 4, height: 2, cells_rle: [0, 6, 100, 2]}};
+const logCycle = (c) => ({t: c, scan: c, cycle: c, pose: [1, 1 + c, 0], odom_pose: [1, 1 + c, 0],
+  estimate: [1.5, 1 + c, 0], error_m: 0.5,
+  probs: {pose: {kind: 'pose', n: 3, dim: 3, mean: [1.5, 1 + c, 0], sd: [0.1, 0.1, 0.01], ess: 3,
+    samples: [[1.4, 1 + c, 0], [1.5, 1 + c, 0], [1.6, 1 + c, 0]], weights: [0.25, 0.5, 0.25]}},
+  events: c === 0 ? [{kind: 'restart', t: 0, what: 'pose', pose: [1, 1, 0]}, {kind: 'recovery', t: 0, share: 0.1}] : [],
+  losses: {}});
+const logGood = write('log.trace', [logHeader, logCycle(0), logCycle(1), {end: true, cycles: 2}]);
+r = run(logGood, '-o', path.join(work, 'log-page'));
+assert.strictEqual(r.status, 0, r.stderr);
+const logRun = JSON.parse(/window\.CES_RUN = (.*);<\/script>/.exec(fs.readFileSync(path.join(work, 'log-page', 'index.html'), 'utf8'))[1]);
+assert.deepStrictEqual(logRun.run.error, [0.5, 0.5]);
+assert.deepStrictEqual(logRun.run.vars['pose.y'].mean, [1, 2]);
+assert.deepStrictEqual(logRun.run.core.recovery, [1, 0]);
+assert.deepStrictEqual(logRun.events, [[0, 'restart', 0, {what: 'pose', pose: [1, 1, 0]}]]);
+for (const [name, map, message] of [
+  ['nomap.trace', undefined, /nomap\.trace:1: the header's "map" is missing/],
+  ['badmap.trace', {...logHeader.map, cells_rle: [0, 6, 100, 1]}, /badmap\.trace:1: the header's "map" has 7 cells in cells_rle for a grid of 4 x 2/],
+]) {
+  const p = write(name, [{...logHeader, map}, logCycle(0), {end: true, cycles: 1}]);
+  r = run(p, '-o', out);
+  assert.strictEqual(r.status, 1, `${name}: status ${r.status}`);
+  assert.match(r.stderr, message, `${name}: ${r.stderr}`);
+  assert.deepStrictEqual(leftovers(), [], `${name}: temporaries left`);
+  console.log(`refused ${name}: ${r.stderr.trim()}`);
+}
 r = run(path.join(work, 'missing.trace'), '-o', out);
 assert.strictEqual(r.status, 1);
 assert.match(r.stderr, /missing\.trace: cannot read the trace \(ENOENT\)/);
@@ -80,4 +110,4 @@ assert.strictEqual(fs.readFileSync(path.join(other, 'notes.txt'), 'utf8'), 'mine
 r = run(good);
 assert.strictEqual(r.status, 2);
 assert.match(r.stderr, /-o DIR is needed/);
-console.log('ces-view command line: 3 passed, 0 failed'.replace('3', String(cases.length + 5)));
+console.log('ces-view command line: 3 passed, 0 failed'.replace('3', String(cases.length + 8)));

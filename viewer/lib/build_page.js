@@ -5,10 +5,13 @@
 const fs = require('fs');
 const path = require('path');
 
+const POSE = ['x', 'y', 'theta'];
 // Values traced with ces::trace_values longer than this (a camera frame) stay out of the page.
 const MAX_VALUES = 32;
-// Events the core reports every few cycles: counted per cycle, not listed one by one.
+// Events the core reports every few cycles: counted per cycle, not listed one by one (and a log
+// run's recoveries, which augmented MCL draws in many cycles).
 const CORE_EVENTS = ['resample', 'multiply_fallback'];
+const LOG_EVENTS = [...CORE_EVENTS, 'recovery'];
 
 class Builder {
   constructor(dir, opt) {
@@ -21,13 +24,17 @@ class Builder {
     this.vars = new Map();   // watched name -> {kind, mean: [], sd: []}
     this.estimates = new Map(); // channel -> {est: [], truth: []}
     this.losses = new Map(); // net -> [] (null where not trained)
-    this.core = new Map(CORE_EVENTS.map((k) => [k, []]));
+    this.core = new Map();
+    this.estimate = [[], []]; // a log run's published estimate (x, y) and its error
+    this.error = [];
     this.events = [];        // [cycle, kind, t, details]
     this.collisions = [];
   }
 
   header(h) {
     this.head = h;
+    this.counted = h.robot === 'log' ? LOG_EVENTS : CORE_EVENTS;
+    for (const k of this.counted) this.core.set(k, []);
   }
 
   cycle(r) {
@@ -35,13 +42,22 @@ class Builder {
     this.t.push(r.t);
     for (let k = 0; k < 3; ++k) this.pose[k].push(r.pose ? r.pose[k] : null);
     for (const [name, p] of Object.entries(r.probs)) {
-      let v = this.vars.get(name);
-      if (!v) {
-        v = {kind: p.kind, mean: new Array(c).fill(null), sd: new Array(c).fill(null)};
-        this.vars.set(name, v);
+      // A pose's components are three series of their own (NAME.x, NAME.y, NAME.theta).
+      const parts = p.kind === 'pose' ? POSE.map((k, i) => [`${name}.${k}`, p.mean[i], p.sd[i]])
+        : [[name, p.kind === 'vector' ? null : p.mean, p.kind === 'vector' ? null : p.sd]];
+      for (const [n, m, sd] of parts) {
+        let v = this.vars.get(n);
+        if (!v) {
+          v = {kind: p.kind === 'pose' ? 'double' : p.kind, mean: new Array(c).fill(null), sd: new Array(c).fill(null)};
+          this.vars.set(n, v);
+        }
+        v.mean.push(m);
+        v.sd.push(sd);
       }
-      v.mean.push(p.kind === 'vector' ? null : p.mean);
-      v.sd.push(p.kind === 'vector' ? null : p.sd);
+    }
+    if (this.head.robot === 'log') {
+      for (let k = 0; k < 2; ++k) this.estimate[k].push(r.estimate ? r.estimate[k] : null);
+      this.error.push(typeof r.error_m === 'number' ? r.error_m : null);
     }
     for (const v of this.vars.values()) if (v.mean.length === c) { v.mean.push(null); v.sd.push(null); }
     for (const [name, e] of Object.entries(r.estimates || {})) {
@@ -57,7 +73,7 @@ class Builder {
       s.push(loss);
     }
     for (const s of this.losses.values()) if (s.length === c) s.push(null);
-    const counts = new Map(CORE_EVENTS.map((k) => [k, 0]));
+    const counts = new Map(this.counted.map((k) => [k, 0]));
     for (const e of r.events) {
       if (counts.has(e.kind)) { counts.set(e.kind, counts.get(e.kind) + (e.count || 1)); continue; }
       const {kind, t, ...details} = e;
@@ -75,6 +91,7 @@ class Builder {
       t: r.t, cycle: c, pose: r.pose, odom_pose: r.odom_pose, people: r.people, sonar: r.sonar,
       gesture: r.gesture, at_home: r.at_home, collisions: r.collisions, deliveries: r.deliveries,
       cmd: r.cmd, estimates: r.estimates, probs, events: r.events, losses: r.losses, values,
+      scan: r.scan, estimate: r.estimate, error_m: r.error_m,
     });
     if (this.rows.length === this.opt.chunk) this.flush();
   }
@@ -123,6 +140,15 @@ class Builder {
     for (const [net, s] of this.losses) out.losses[net] = mean(s);
     out.core = {};
     for (const [k, s] of this.core) out.core[k] = mean(s);
+    if (this.head.robot === 'log') {
+      out.estimate = this.estimate.map(mean);
+      out.error = mean(this.error);
+      out.errorMax = buckets.map(([a, b]) => {
+        let best = null;
+        for (let i = a; i < b; ++i) if (this.error[i] !== null && (best === null || this.error[i] > best)) best = this.error[i];
+        return best;
+      });
+    }
     return out;
   }
 

@@ -33,6 +33,22 @@ function checkHeader(file, h) {
   for (const key of ['program', 'robot', 'seed']) {
     if (!(key in h)) throw new TraceError(file, 1, `the header has no "${key}"`);
   }
+  if (h.robot === 'log') checkMap(file, h.map);
+}
+
+// A log's trace carries its map (docs/trace-format.md, "A log's trace"): the grid's geometry and
+// its cells run-length encoded, which must cover the grid exactly.
+function checkMap(file, m) {
+  const bad = (why) => new TraceError(file, 1, `the header's "map" ${why}`);
+  if (!m || typeof m !== 'object') throw bad('is missing (a trace of robot "log" carries its map)');
+  for (const key of ['resolution', 'origin', 'width', 'height', 'cells_rle'])
+    if (!(key in m)) throw bad(`has no "${key}"`);
+  if (!(m.resolution > 0) || !Number.isInteger(m.width) || !Number.isInteger(m.height) || !Array.isArray(m.cells_rle))
+    throw bad('is malformed (resolution > 0, whole width and height, cells_rle a list)');
+  let cells = 0;
+  for (let i = 1; i < m.cells_rle.length; i += 2) cells += m.cells_rle[i];
+  if (m.cells_rle.length % 2 || cells !== m.width * m.height)
+    throw bad(`has ${cells} cells in cells_rle for a grid of ${m.width} x ${m.height}`);
 }
 
 const CYCLE_KEYS = ['t', 'cycle', 'pose', 'probs', 'events', 'losses'];

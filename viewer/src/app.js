@@ -5,6 +5,7 @@
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import './style.css';
+import {mapView, poseComponent} from './map_view.js';
 
 const R = window.CES_RUN;
 const H = R.header;
@@ -22,6 +23,8 @@ const el = (tag, attrs = {}, ...kids) => {
 };
 const fmt = (v, d = 1) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : v.toFixed(d));
 const COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22'];
+// A log's trace (ces-mcl) is drawn on its map; the simulator's in its corridor.
+const view = H.robot === 'log' && H.map ? mapView(R, el, fmt) : null;
 
 // ---- chunks ----
 window.cesChunk = (k, rows) => {
@@ -59,7 +62,7 @@ const app = document.getElementById('app');
 const duration = R.t.length ? R.t[R.t.length - 1] : 0;
 app.append(el('header', {},
   el('h1', {text: `${H.program} — ${R.file}`}),
-  el('span', {class: 'meta', text: `robot ${H.robot}, seed ${H.seed}${W ? `, world ${W.name}` : ''}, ${R.cycles} cycles, ${fmt(duration / 60, 1)} min simulated, trace format v${H.version}`})));
+  el('span', {class: 'meta', text: `robot ${H.robot}, seed ${H.seed}${W ? `, world ${W.name}` : ''}${H.run ? `, log ${H.run.log}, ${H.run.mode}` : ''}, ${R.cycles} cycles, ${fmt(duration / 60, 1)} min ${view ? 'of the log' : 'simulated'}, trace format v${H.version}`})));
 const slider = el('input', {type: 'range', min: 0, max: Math.max(0, R.cycles - 1), value: 0, step: 1, id: 'slider', 'aria-label': 'time'});
 const clock = el('span', {id: 'clock'});
 const prev = el('button', {title: 'previous cycle (←)', text: '◀'});
@@ -74,7 +77,8 @@ const legend = el('div', {class: 'legend'});
 for (const [c, label] of [['#111', 'true pose'], ['#888', 'odometry'], ['#d62728', 'estimate'], ['#1f77b4', `particles (${R.position.join(', ')})`], ['#e0a040', 'people']])
   legend.append(el('span', {}, el('i', {style: `background:${c}`}), label));
 const detail = el('div', {id: 'detail'});
-main.append(el('div', {class: 'panel'}, el('h2', {text: 'The corridor at this time'}), corridor, legend, detail));
+if (view) main.append(el('div', {class: 'panel'}, el('h2', {text: view.title}), view.canvas, view.legend, detail));
+else main.append(el('div', {class: 'panel'}, el('h2', {text: 'The corridor at this time'}), corridor, legend, detail));
 
 const grid = el('div', {class: 'grid'});
 main.append(grid);
@@ -84,6 +88,7 @@ grid.append(varsPanel, side);
 
 // ---- the whole-run charts ----
 const charts = [];
+const TICKS = new Set(['collision', 'kidnap', 'restart']); // red ticks at the charts' bottom
 function cursorHook(u) { // the current time as a vertical line; events as ticks
   const ctx = u.ctx;
   const x = Math.round(u.valToPos(R.t[state.cycle] ?? 0, 'x', true));
@@ -96,7 +101,7 @@ function cursorHook(u) { // the current time as a vertical line; events as ticks
   ctx.stroke();
   ctx.fillStyle = '#c62828';
   for (const [, kind, t] of R.events) {
-    if (kind !== 'collision') continue;
+    if (!TICKS.has(kind)) continue;
     const ex = u.valToPos(t, 'x', true);
     ctx.fillRect(ex - devicePixelRatio, u.bbox.top + u.bbox.height - 6 * devicePixelRatio, 2 * devicePixelRatio, 6 * devicePixelRatio);
   }
@@ -128,7 +133,7 @@ function sizeCharts() {
 const hists = new Map();
 const truthOf = (name) => {
   if (R.run.estimates[name]) return R.run.estimates[name].truth;
-  const k = {x: 0, y: 1, theta: 2}[name];
+  const k = {x: 0, y: 1, theta: 2}[view ? name.replace(/^.*\./, '') : name];
   return k === undefined ? null : R.run.pose[k];
 };
 for (const [name, v] of Object.entries(R.run.vars)) {
@@ -223,6 +228,12 @@ function listEvents() {
 }
 listEvents();
 
+if (view) {
+  const errorBox = el('div');
+  side.prepend(el('div', {class: 'panel'}, el('h2', {text: 'Position error over the run (m): estimate to the log\'s pose'}), errorBox));
+  runChart(errorBox, '', [{label: 'error', stroke: '#d62728', width: 1.5}, {label: 'max per point', stroke: 'rgba(214,39,40,0.35)'}],
+    [R.run.t, R.run.error, R.run.errorMax], 160);
+}
 const lossBox = el('div');
 side.append(el('div', {class: 'panel'}, el('h2', {text: 'Training losses per net (mean per cycle)'}), lossBox));
 const nets = Object.keys(R.run.losses);
@@ -328,12 +339,12 @@ function drawCorridor(row) {
 }
 
 function drawDetail(row) {
-  drawCorridor(row);
+  if (view) view.draw(row, detail); else drawCorridor(row);
   for (const [name, d] of hists) {
-    const p = row.probs[name];
+    const p = row.probs[name] || (view ? poseComponent(row, name) : null);
     if (!p) { d.stats.textContent = 'not watched at this cycle'; d.truth = null; d.u.setData([[], []]); continue; }
     const e = row.estimates && row.estimates[name];
-    d.truth = e ? e[1] : p.kind === 'vector' ? null : ({x: row.pose?.[0], y: row.pose?.[1], theta: row.pose?.[2]})[name] ?? null;
+    d.truth = e ? e[1] : p.truth !== undefined ? p.truth : p.kind === 'vector' ? null : ({x: row.pose?.[0], y: row.pose?.[1], theta: row.pose?.[2]})[name] ?? null;
     d.u.setData(histogram(p));
     d.stats.textContent = p.kind === 'vector'
       ? `n ${p.n}, ESS ${fmt(p.ess, 0)}, dim ${p.dim}`
@@ -392,7 +403,7 @@ if (R.cycles) {
   });
 } else {
   detail.textContent = 'The trace has no cycle.';
-  drawCorridor(null);
+  if (!view) drawCorridor(null);
   window.cesView.ready = true;
   window.cesView.readyMs = performance.now();
 }
