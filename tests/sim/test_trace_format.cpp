@@ -131,6 +131,28 @@ TEST_CASE("trace v1: the subsample is systematic by weight, repeated picks merge
   CHECK(t.samples == std::vector<double>{1, 10, 3, 30});
 }
 
+TEST_CASE("trace v1: a watched pose has three components and a circular heading") {
+  // Two poses whose headings straddle +-pi: the mean heading is pi, not 0, and the spread is the
+  // wrapped deviations' (0.0416 rad each way), as ces::mean of the prob<pose2d> says.
+  const double a = M_PI - 0.0416;
+  ces::prob<ces::pose2d> p =
+      ces::prob<ces::pose2d>::from_samples({{1, 2, a}, {3, 6, -a}}, std::vector<double>{0.5, 0.5});
+  ces::watch("pose", p);
+  const auto all = ces::detail::summarise_watched();
+  ces::unwatch("pose");
+  REQUIRE(all.size() == 1);
+  const auto& s = all[0];
+  CHECK(s.kind == ces::detail::watch_kind::pose);
+  CHECK(s.dim == 3);
+  CHECK(s.mean[0] == Approx(2));
+  CHECK(s.mean[1] == Approx(4));
+  CHECK(std::abs(s.mean[2]) == Approx(M_PI));
+  CHECK(std::abs(std::remainder(s.mean[2] - ces::mean(p).theta, 2 * M_PI)) < 1e-12);
+  CHECK(s.sd[0] == Approx(1));
+  CHECK(s.sd[2] == Approx(0.0416));
+  CHECK(s.samples == std::vector<double>{1, 2, a, 3, 6, -a});
+}
+
 TEST_CASE("trace v1: unwatch ends a mark, finish_run ends them all") {
   ces::prob<double> a = 1.0, b = 2.0;
   ces::watch("a", a);

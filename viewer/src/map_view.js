@@ -1,5 +1,5 @@
 // The map view of a log's trace (robot "log", ces-mcl: docs/trace-format.md, "A log's trace"):
-// the occupancy grid, the reference and estimated paths over the whole run, and at the slider's
+// the occupancy grid, the reference and estimated paths up to the slider's cycle, and at the slider's
 // cycle the particles of the watched pose, the reference pose (the log's scan-matched pose, the
 // truth) and the estimate. Lengths are the trace's (metres).
 //
@@ -47,7 +47,7 @@ export function mapView(R, el, fmt) {
   for (const z of [1, 2, 4, 8]) zoom.append(el('option', {value: z, text: z === 1 ? 'whole map' : `zoom ×${z} on the robot`}));
   const legend = el('div', {class: 'legend'});
   for (const [c, label] of [['#111', 'reference pose (the log\'s, the truth)'], ['#d62728', 'estimate'],
-    ['#1f77b4', 'particles (the watched pose)'], ['#2e7d32', 'reference path'], ['#e08080', 'estimated path']])
+    ['#1f77b4', 'particles (the watched pose)'], ['#2e7d32', 'reference path so far'], ['#e08080', 'estimated path so far']])
     legend.append(el('span', {}, el('i', {style: `background:${c}`}), label));
   legend.append(zoom);
   const x0 = m.origin[0], y0 = m.origin[1];
@@ -82,7 +82,7 @@ export function mapView(R, el, fmt) {
     const path = (xs, ys, stroke) => {
       g.beginPath();
       let on = false;
-      for (let i = 0; i < xs.length; ++i) {
+      for (let i = 0; i < xs.length && R.run.first[i] <= row.cycle; ++i) {
         if (xs[i] === null || ys[i] === null || carriedBefore(i)) { on = false; }
         if (xs[i] === null || ys[i] === null) continue;
         on ? g.lineTo(X(xs[i]), Y(ys[i])) : g.moveTo(X(xs[i]), Y(ys[i]));
