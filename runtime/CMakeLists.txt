@@ -30,6 +30,7 @@ add_library(ces_runtime
   src/core/draws.cpp
   src/core/engine.cpp
   src/core/gaussian.cpp
+  src/core/gaussian_mixture.cpp
   src/core/library.cpp
   src/core/likelihood.cpp
   src/core/multiply.cpp

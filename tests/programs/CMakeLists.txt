@@ -25,6 +25,14 @@ add_test(NAME "program: CES_PARAMETRIC=0 runs the Kalman filter on samples" COMM
 set_tests_properties("program: CES_PARAMETRIC=0 runs the Kalman filter on samples" PROPERTIES
                      ENVIRONMENT "CES_PARAMETRIC=0" PASS_REGULAR_EXPRESSION "every state Gaussian: no")
 
+# Mixed states (docs/language.md §3.7, "Mixed states"): a robot with a which-door and a slip
+# hypothesis and a Gaussian position. The Gaussian-mixture form with K = 10 components is at least
+# as accurate as the sampled filter with 100 particles over 50 seeds (the exit status; the
+# tolerance is 4.5 standard errors of the paired difference). bench/doors.sh measures more.
+add_ces_executable(ces_doors doors.ces)
+add_test(NAME "program: a mixture of 10 Gaussians is as accurate as 100 samples (doors, 50 seeds)"
+         COMMAND ces_doors --seeds 50 --components 10 --ratio 10)
+
 # Training with default settings (docs/language.md, "Function approximators"): a net trained
 # only through a branch in a problock, and a plain double computed from an expectation trained
 # with .train().

@@ -215,7 +215,7 @@ TEST_CASE("operations without a Gaussian result fall back to samples", "[gaussia
   CHECK(form(xy) == prob_form::sampled);
   check_within(mean(xy), 0.0, std::sqrt(5 * v) / sqrt_n);
   const prob<double> mix = prob<double>{{0.0, 0.5}, {10.0, 0.5}} + y; // a mixture
-  CHECK(form(mix) == prob_form::sampled);
+  CHECK(form(mix) == prob_form::mixture); // exact atoms and a Gaussian: gaussian_mixture.hpp
   check_within(mean(mix), 7.0, std::sqrt(1.0 + 25.0) / sqrt_n);
   CHECK(form(1.0 / y) == prob_form::sampled);
   CHECK(form(x * 0.0) == prob_form::exact); // every sample is 0: the point mass, as before

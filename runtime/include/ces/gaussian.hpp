@@ -27,21 +27,23 @@
 
 namespace ces {
 
-// Which state a prob holds: exact atoms, N samples, or the Gaussian form (which stands for N
-// samples, computed on first use).
-enum class prob_form { exact, sampled, gaussian };
+// Which state a prob holds: exact atoms, N samples, the Gaussian form or the Gaussian-mixture
+// form (gaussian_mixture.hpp; both stand for N samples, computed on first use).
+enum class prob_form { exact, sampled, gaussian, mixture };
 
 template <class T>
 prob_form form(const prob<T>& x) {
   if (x.is_exact()) return prob_form::exact;
   if constexpr (std::is_same_v<T, double>)
     if (x.gaussian_form()) return prob_form::gaussian;
+  if constexpr (std::is_same_v<T, double>)
+    if (x.mixture_form()) return prob_form::mixture;
   return prob_form::sampled;
 }
 inline bool is_gaussian(const prob<double>& x) {
   return x.gaussian_form() != nullptr;
 }
-const char* form_name(prob_form f); // "exact", "sampled", "gaussian"
+const char* form_name(prob_form f); // "exact", "sampled", "gaussian", "mixture"
 
 namespace detail {
 

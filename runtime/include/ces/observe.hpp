@@ -2,6 +2,7 @@
 #pragma once
 
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_mixture.hpp>
 #include <ces/prob.hpp>
 
 #include <algorithm>
@@ -33,6 +34,8 @@ requires std::is_arithmetic_v<T>
 double variance(const prob<T>& x) {
   if constexpr (std::is_same_v<T, double>)
     if (x.gaussian_form()) return detail::gaussian_variance(*x.gaussian_form()); // exact
+  if constexpr (std::is_same_v<T, double>)
+    if (x.mixture_form()) return detail::mixture_variance(*x.mixture_form()); // exact
   const double m = x.expectation();
   double s = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {

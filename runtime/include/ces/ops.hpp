@@ -14,6 +14,7 @@
 
 #include <ces/engine.hpp>
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_mixture.hpp>
 #include <ces/learn.hpp>
 #include <ces/parallel.hpp>
 #include <ces/prob.hpp>
@@ -237,8 +238,10 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     if constexpr (detail::gaussian_affine_v<T, U,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())> &&   \
                   std::is_same_v<U, double>)                                                       \
-      if (x.gaussian_form() || y.gaussian_form())                                                  \
+      if (x.gaussian_form() || y.gaussian_form() || x.mixture_form() || y.mixture_form()) {        \
         if (auto r = detail::gaussian_combine(x, y, #OP)) return std::move(*r);                    \
+        if (auto r = detail::mixture_combine(x, y, #OP)) return std::move(*r);                     \
+      }                                                                                            \
     return detail::combine<detail::pure_operands_v<T, U>>(x, y, [](const T& a, const U& b) {       \
       CHECK;                                                                                       \
       return a OP b;                                                                               \
@@ -251,6 +254,11 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (x.gaussian_form())                                                                       \
         if (auto r = detail::gaussian_map(x, detail::affine_of(#OP, true), double(c)))             \
+          return std::move(*r);                                                                    \
+    if constexpr (detail::gaussian_affine_v<T, U,                                                  \
+                                            decltype(std::declval<T>() OP std::declval<U>())>)     \
+      if (x.mixture_form())                                                                        \
+        if (auto r = detail::mixture_map(x, detail::affine_of(#OP, true), double(c)))              \
           return std::move(*r);                                                                    \
     return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) {                        \
       const U& b = c;                                                                              \
@@ -265,6 +273,11 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (y.gaussian_form())                                                                       \
         if (auto r = detail::gaussian_map(y, detail::affine_of(#OP, false), double(c)))            \
+          return std::move(*r);                                                                    \
+    if constexpr (detail::gaussian_affine_v<U, T,                                                  \
+                                            decltype(std::declval<T>() OP std::declval<U>())>)     \
+      if (y.mixture_form())                                                                        \
+        if (auto r = detail::mixture_map(y, detail::affine_of(#OP, false), double(c)))             \
           return std::move(*r);                                                                    \
     return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) {                        \
       const T& a = c;                                                                              \
@@ -311,6 +324,10 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
     if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
       if (x.gaussian_form())                                                                       \
         if (auto r = detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0))                   \
+          return std::move(*r);                                                                    \
+    if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
+      if (x.mixture_form())                                                                        \
+        if (auto r = detail::mixture_map(x, detail::unary_affine_of(#OP), 0.0))                    \
           return std::move(*r);                                                                    \
     return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });         \
   }

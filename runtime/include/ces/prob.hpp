@@ -205,6 +205,13 @@ double gaussian_mean(const gaussian& g);
 prob<double> gaussian_restored(double mean, double variance, std::vector<double> samples);
 double gaussian_variance(const gaussian& g);
 
+// The Gaussian-mixture form of a prob<double> (gaussian_mixture.hpp, core/gaussian_mixture.cpp).
+struct gaussian_mixture;
+using mixture_ptr = std::shared_ptr<const gaussian_mixture>;
+const std::vector<double>& mixture_values(const gaussian_mixture& g); // N samples, drawn once
+std::size_t mixture_size(const gaussian_mixture& g);
+double mixture_mean(const gaussian_mixture& g);
+
 } // namespace detail
 
 template <class T>
@@ -345,21 +352,36 @@ public:
     r.density_ = std::move(density);
     return r;
   }
+  // A Gaussian mixture (gaussian_mixture.hpp): sampled, its N samples drawn when first read.
+  static prob from_mixture(detail::mixture_ptr g,
+                           detail::density_ptr<T> density = {}) requires std::same_as<T, double> {
+    prob r(raw_tag{});
+    r.exact_ = false;
+    r.mix_ = std::move(g);
+    r.density_ = std::move(density);
+    return r;
+  }
 
   // ---- observation ----
   bool is_exact() const { return exact_; }
   std::size_t size() const {
     if constexpr (std::same_as<T, double>)
       if (gauss_) return detail::gaussian_size(*gauss_);
+    if constexpr (std::same_as<T, double>)
+      if (mix_) return detail::mixture_size(*mix_);
     return values_.size();
   }
   const std::vector<T>& values() const {
     if constexpr (std::same_as<T, double>)
       if (gauss_) return detail::gaussian_values(*gauss_);
+    if constexpr (std::same_as<T, double>)
+      if (mix_) return detail::mixture_values(*mix_);
     return values_;
   }
   // The Gaussian form (null unless this is one; see gaussian.hpp).
   const detail::gaussian_ptr& gaussian_form() const { return gauss_; }
+  // The Gaussian-mixture form (null unless this is one; see gaussian_mixture.hpp).
+  const detail::mixture_ptr& mixture_form() const { return mix_; }
   // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
   const std::vector<double>& weights() const { return weights_; }
   // The weights as the sample loops take them: nullptr when all are equal.
@@ -402,6 +424,8 @@ public:
   double expectation() const requires std::is_arithmetic_v<T> {
     if constexpr (std::same_as<T, double>)
       if (gauss_) return detail::gaussian_mean(*gauss_);
+    if constexpr (std::same_as<T, double>)
+      if (mix_) return detail::mixture_mean(*mix_);
     double s = 0.0;
     if (weights_.empty()) {
       for (const T& v : values_) s += static_cast<double>(v);
@@ -431,6 +455,11 @@ public:
       if (gauss_) { // truncation works on the samples
         values_ = detail::gaussian_values(*gauss_);
         gauss_.reset();
+      }
+    if constexpr (std::same_as<T, double>)
+      if (mix_) {
+        values_ = detail::mixture_values(*mix_);
+        mix_.reset();
       }
     if (values_.size() <= 1) return *this;
     if (exact_) {
@@ -512,6 +541,7 @@ private:
   detail::density_ptr<T> density_;
   detail::scores_ptr scores_;
   detail::gaussian_ptr gauss_; // set only for prob<double>; values_ is empty while it is
+  detail::mixture_ptr mix_;    // likewise; at most one of gauss_ and mix_ is set
 };
 
 template <class T>

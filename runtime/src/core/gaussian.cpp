@@ -310,6 +310,8 @@ const char* form_name(prob_form f) {
     return "sampled";
   case prob_form::gaussian:
     return "gaussian";
+  case prob_form::mixture:
+    return "mixture";
   }
   return "?";
 }

@@ -5,6 +5,7 @@
 // reweighted by y's own density or by y's kernel density estimate, each handing over to its
 // fallback when the reweighting collapses.
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_mixture.hpp>
 #include <ces/multiply.hpp>
 
 #include "core/multiply_strategies.hpp"
@@ -14,6 +15,8 @@ namespace ces::detail {
 prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (x.gaussian_form() && y.gaussian_form())
     if (auto r = gaussian_multiply(x, y)) return std::move(*r);
+  if (x.mixture_form() || y.mixture_form()) // with a Gaussian or a mixture: every pair
+    if (auto r = mixture_multiply(x, y)) return std::move(*r);
   if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
   if (x.is_exact()) return exact_by_density(x, y);
   if (y.is_exact()) return exact_by_density(y, x);
