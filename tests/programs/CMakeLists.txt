@@ -32,6 +32,11 @@ set_tests_properties("program: CES_PARAMETRIC=0 runs the Kalman filter on sample
 add_ces_executable(ces_doors doors.ces)
 add_test(NAME "program: a mixture of 10 Gaussians is as accurate as 100 samples (doors, 50 seeds)"
          COMMAND ces_doors --seeds 50 --components 10 --ratio 10)
+# CES_PARAMETRIC=0: no mixtures, both runs on samples (the program says so and fails).
+add_test(NAME "program: CES_PARAMETRIC=0 runs the doors filter on samples only"
+         COMMAND ces_doors --seeds 2)
+set_tests_properties("program: CES_PARAMETRIC=0 runs the doors filter on samples only" PROPERTIES
+                     ENVIRONMENT "CES_PARAMETRIC=0" PASS_REGULAR_EXPRESSION "mixture form held: no")
 
 # Training with default settings (docs/language.md, "Function approximators"): a net trained
 # only through a branch in a problock, and a plain double computed from an expectation trained

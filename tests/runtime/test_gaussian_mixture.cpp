@@ -198,10 +198,14 @@ TEST_CASE("operations without a mixture result fall back to the mixture's sample
   prob<double> t = m;
   t.truncate(0.01);
   CHECK(form(t) == prob_form::sampled);
-  // A sampled value by the mixture's exact density.
+  // A sampled value by the mixture's exact density: uniform samples on [-3, 5) weighted by it
+  // (the mass outside is below 1e-5). Effective share of the samples 1 / (8 integral of p^2),
+  // with integral p^2 = (N(0; 0, 1) + N(0; 2, 1)) / 2 for this mixture.
   const prob<double> w = multiply(UNIFORM1D(-3.0, 5.0), m);
   CHECK(form(w) == prob_form::sampled);
-  check_within(mean(w), mean(m), 0.1);
+  const double p2 =
+      0.5 * (ces_test::normal_pdf(0.0, 0.0, 1.0) + ces_test::normal_pdf(0.0, 2.0, 1.0));
+  check_within(mean(w), mean(m), std::sqrt(variance(m) * 8.0 * p2 / double(n)));
 }
 
 TEST_CASE("with the parametric form off there are no mixtures", "[gaussian]") {

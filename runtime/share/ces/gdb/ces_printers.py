@@ -72,6 +72,27 @@ def _gaussian(v):
                 "debug information: print ces::mean(x) or build it with -g)")
 
 
+def _mixture(v):
+    """The Gaussian-mixture form of a prob<double> (docs/language.md §3.7, "Mixed states"): its
+    mean, sd and component count when the runtime has debug information; None when v is not
+    one."""
+    try:
+        ptr = v["mix_"]["_M_ptr"]
+    except gdb.error:
+        return None
+    if int(ptr) == 0:
+        return None
+    try:
+        g = ptr.dereference()
+        mean, var, n = float(g["mean"]), float(g["variance"]), int(g["n"])
+        k = _vector(g["c"])[1]
+        return "prob<double> mixture of %d Gaussians: mean %r, sd %.6g (%d samples when read)" % (
+            k, mean, math.sqrt(var), n)
+    except gdb.error:
+        return ("prob<double> mixture (its components are in the runtime, built without debug "
+                "information: print ces::mean(x) or build it with -g)")
+
+
 class ProbPrinter:
     """ces::prob<T>: its state, size, mean, sd, effective sample size, first samples/weights."""
 
@@ -84,6 +105,9 @@ class ProbPrinter:
         gauss = _gaussian(v)
         if gauss is not None:
             return gauss
+        mix = _mixture(v)
+        if mix is not None:
+            return mix
         exact = bool(v["exact_"])
         kind = "exact" if exact else "sampled"
         noun = "atoms" if exact else "samples"
