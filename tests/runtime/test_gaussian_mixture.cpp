@@ -126,9 +126,21 @@ TEST_CASE("multiply of a mixture by a Gaussian or a mixture multiplies every pai
   for (auto& c : want) c.weight /= total;
   check_components(multiply(m, g), want);
   check_components(multiply(g, m), want);
+  // Two mixtures: pair (i, j) is the product of components i and j, weighted by N(m_i; m_j, s).
   const auto mm = multiply(m, m);
   CHECK(form(mm) == prob_form::mixture);
-  CHECK(mixture_components(mm).size() == 4);
+  std::vector<mixture_component> pairs;
+  total = 0;
+  for (const auto& a : mixture_components(m))
+    for (const auto& b : mixture_components(m)) {
+      const double S = a.variance + b.variance;
+      const double w = a.weight * b.weight * ces_test::normal_pdf(a.mean, b.mean, S);
+      pairs.push_back(
+          {w, (a.mean * b.variance + b.mean * a.variance) / S, a.variance * b.variance / S});
+      total += w;
+    }
+  for (auto& c : pairs) c.weight /= total;
+  check_components(mm, pairs);
 }
 
 TEST_CASE("a mixture keeps at most its bound of components, unbiased", "[gaussian][statistics]") {
