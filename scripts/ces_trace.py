@@ -1,15 +1,18 @@
 """Reading a CES trace, format v1 (docs/trace-format.md), for the scripts beside this file.
 
-    header, rows = ces_trace.read(path)
+    header, rows = ces_trace.read(path)               # any robot's trace
+    header, rows = ces_trace.read(path, robot="sim")  # only the simulator's (mail robot)
 
 Refuses, naming the file and line (SystemExit with the message): a file whose first line is not
 the header {"format": "ces-trace", "version": 1, ...}, another version, a line that is not JSON,
-and a trace without its closing {"end": true, "cycles": N} line (truncated).
+a trace without its closing {"end": true, "cycles": N} line (truncated), and, when `robot` is
+given, a trace of another robot (a log's trace from ces-mcl has other cycle keys than the
+simulator's: docs/trace-format.md, "A log's trace").
 """
 import json
 
 
-def read(path):
+def read(path, robot=None):
     rows, header, ended = [], None, False
     with open(path) as f:
         for n, line in enumerate(f, 1):
@@ -22,6 +25,9 @@ def read(path):
                     raise SystemExit(f"{path}:1: not a CES trace (no header line; docs/trace-format.md)")
                 if j.get("version") != 1:
                     raise SystemExit(f"{path}:1: a CES trace of version {j.get('version')!r}, not 1")
+                if robot is not None and j.get("robot") != robot:
+                    raise SystemExit(f"{path}:1: a trace of the {j.get('robot')!r} robot, not of {robot!r}: "
+                                     "this script reads the simulator's traces")
                 header = j
             elif ended:
                 raise SystemExit(f"{path}:{n}: a line after the end line")

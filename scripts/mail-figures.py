@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def read(path):
-    return ces_trace.read(path)[1]
+    return ces_trace.read(path, robot="sim")[1]
 
 
 def smooth(values, k, wrap=None):

@@ -33,7 +33,7 @@ def rmse(errors):
 
 
 def report(path):
-    _, rows = ces_trace.read(path)
+    _, rows = ces_trace.read(path, robot="sim")
     xs, alphas, ys = [], [], []
     for r in rows:
         if r["collisions"] > 0:

@@ -154,10 +154,12 @@ public:
   // (ces::error). Inline, as every member here, so that a robot built without the runtime
   // library (libces_ros.so) has the interface's vtable.
   virtual void save_state(std::string&, bool) const {
-    throw error("this robot cannot record snapshots: only the simulator can be replayed");
+    throw error("this robot cannot record snapshots: its inputs come from outside the program (a "
+                "ROS robot: record a bag; docs/debugging.md, \"What cannot be replayed\")");
   }
   virtual void load_state(std::string_view&) {
-    throw error("this robot cannot restore snapshots: only the simulator can be replayed");
+    throw error("this robot cannot restore snapshots: its inputs come from outside the program (a "
+                "ROS robot: record a bag; docs/debugging.md, \"What cannot be replayed\")");
   }
   // A replay stopped: the cycle in progress is not part of the replayed run's trace.
   virtual void stop_replay() {}

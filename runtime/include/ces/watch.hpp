@@ -17,6 +17,7 @@
 // Light header: no Eigen, no robot or simulator headers.
 #pragma once
 
+#include <ces/gaussian.hpp>
 #include <ces/observe.hpp>
 #include <ces/pose.hpp>
 #include <ces/prob.hpp>
@@ -40,11 +41,12 @@ enum class watch_kind { real, integer, vector, pose };
 struct watch_values {
   std::vector<double> values, weights;
   std::size_t n = 0, dim = 1;
-  // A Gaussian's mean and sd are its parameters (gaussian.hpp), not its samples' statistics: the
-  // summary reports those, as mean() and stddev() in the program do.
+  // A Gaussian's or a mixture's mean and sd are exact (gaussian.hpp, gaussian_mixture.hpp), not
+  // its samples' statistics: the summary reports those, as mean() and stddev() in the program do.
   bool parametric = false;
   double mean = 0, sd = 0;
   bool pose = false;
+  prob_form form = prob_form::sampled; // the form the variable holds (gaussian.hpp)
 };
 using watch_reader = void (*)(const void* variable, watch_values& out);
 
@@ -60,6 +62,7 @@ struct watch_summary {
   std::size_t n = 0, dim = 1;
   std::vector<double> mean, sd;
   double ess = 0;
+  prob_form form = prob_form::sampled;
   std::vector<double> samples; // picked samples, dim numbers each
   std::vector<double> weights; // one per picked sample, summing to 1
 };
@@ -89,6 +92,7 @@ void watch(std::string_view name, const prob<T>& variable) {
                         for (const pose2d& s : x.values())
                           out.values.insert(out.values.end(), {s.x, s.y, s.theta});
                         out.weights = x.weights();
+                        out.form = ces::form(x);
                       });
   } else if constexpr (std::is_same_v<T, std::vector<double>>) {
     detail::add_watch(std::string(name), &variable, watch_kind::vector,
@@ -102,6 +106,7 @@ void watch(std::string_view name, const prob<T>& variable) {
                           out.values.insert(out.values.end(), s.begin(), s.end());
                         }
                         out.weights = x.weights();
+                        out.form = ces::form(x);
                       });
   } else {
     static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>,
@@ -115,9 +120,10 @@ void watch(std::string_view name, const prob<T>& variable) {
                         out.dim = 1;
                         out.values.assign(x.values().begin(), x.values().end());
                         out.weights = x.weights();
+                        out.form = ces::form(x);
                         out.parametric = false;
                         if constexpr (std::is_same_v<T, double>)
-                          if (x.gaussian_form()) {
+                          if (x.gaussian_form() || x.mixture_form()) {
                             out.parametric = true;
                             out.mean = ces::mean(x);
                             out.sd = ces::stddev(x);

@@ -54,8 +54,8 @@ void put_watched_probs(std::string& buf) {
   buf += '{';
   bool first = true;
   for (const watch_summary& s : summarise_watched()) {
-    fmt::format_to(out, "{}{}:{{\"kind\":\"{}\",\"n\":{},", first ? "" : ",",
-                   nlohmann::json(s.name).dump(), kind_name(s.kind), s.n);
+    fmt::format_to(out, "{}{}:{{\"kind\":\"{}\",\"form\":\"{}\",\"n\":{},", first ? "" : ",",
+                   nlohmann::json(s.name).dump(), kind_name(s.kind), form_name(s.form), s.n);
     first = false;
     // A vector's and a pose's samples are lists of their components.
     const bool vec = s.kind == watch_kind::vector || s.kind == watch_kind::pose;

@@ -40,6 +40,7 @@ watch_summary summarise(std::string name, watch_kind kind, const watch_values& v
   s.kind = kind;
   s.n = v.n;
   s.dim = v.dim;
+  s.form = v.form;
   s.mean.assign(v.dim, 0.0);
   s.sd.assign(v.dim, 0.0);
   if (v.n == 0 || v.dim == 0) return s;
