@@ -1,24 +1,42 @@
-// The Gaussian form against samples and against a hand-written filter (docs/performance.md,
+// The Gaussian form against samples and against hand-written filters (docs/performance.md,
 // "Parametric form"): one 1-D Kalman filter step (predict x' = a x + w, update by a reading z) on
-//   * kalman1d_parametric: prob<double> in the Gaussian form (NORMAL1D, affine, multiply);
-//   * kalman1d_sampled:    the same program with config().parametric = false, N = 1000;
-//   * kalman1d_handwritten: the closed-form filter on two doubles.
-// Run: build/bench/ces_bench_gaussian (one repetition each, the state carried across iterations).
+//   * kalman1d_parametric:        prob<double> in the Gaussian form (NORMAL1D, affine, multiply);
+//   * kalman1d_sampled:           the same program with config().parametric = false, N = 1000;
+//   * kalman1d_handwritten:       the closed-form filter on two doubles, as a user writes it;
+//   * kalman1d_handwritten_eigen: the same filter on Eigen 1x1 matrices (F, H, Q, R, P), as a
+//                                 user of a matrix library writes it;
+//   * kalman1d_handwritten_eigen_dynamic: the same on Eigen::MatrixXd (1x1 at run time), as a
+//                                 filter written once for any state dimension is (its
+//                                 temporaries are heap-allocated).
+// Every case reads its readings from one table made before the timed loop, so the figures
+// compare the filters, not the reading's sin and cos. Run: build/bench/ces_bench_gaussian (the
+// state carried across iterations; --benchmark_repetitions=N for the spread).
 #include <ces/ces.hpp>
 
+#include <Eigen/Dense>
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 namespace {
 
 constexpr double a = 0.95, q = 0.04, r = 0.25;
 
-double reading(std::size_t k) {
-  return std::sin(0.1 * double(k)) + 0.3 * std::cos(1.7 * double(k));
+// The readings, one table for every case (a power of two long: the index wraps by a mask).
+constexpr std::size_t reading_count = 4096;
+const std::vector<double>& readings() {
+  static const std::vector<double> z = [] {
+    std::vector<double> v(reading_count);
+    for (std::size_t k = 0; k < v.size(); ++k)
+      v[k] = std::sin(0.1 * double(k)) + 0.3 * std::cos(1.7 * double(k));
+    return v;
+  }();
+  return z;
 }
 
 void kalman_program(benchmark::State& state, bool parametric) {
+  const std::vector<double>& z = readings();
   ces::config().samples = 1000;
   ces::config().parametric = parametric;
   ces::seed(1);
@@ -26,7 +44,7 @@ void kalman_program(benchmark::State& state, bool parametric) {
   std::size_t k = 0;
   for (auto _ : state) {
     x = a * x + ces::NORMAL1D(0.0, q);
-    x = ces::multiply(x, ces::NORMAL1D(reading(k++), r));
+    x = ces::multiply(x, ces::NORMAL1D(z[k++ & (reading_count - 1)], r));
     benchmark::DoNotOptimize(ces::mean(x));
   }
   ces::config().parametric = true;
@@ -41,16 +59,55 @@ void kalman1d_sampled(benchmark::State& state) {
 }
 
 void kalman1d_handwritten(benchmark::State& state) {
+  const std::vector<double>& z = readings();
   double m = 0.0, P = 1.0;
   std::size_t k = 0;
   for (auto _ : state) {
-    const double z = reading(k++);
     const double mp = a * m, Pp = a * a * P + q;
     const double K = Pp / (Pp + r);
-    m = mp + K * (z - mp);
+    m = mp + K * (z[k++ & (reading_count - 1)] - mp);
     P = (1.0 - K) * Pp;
     benchmark::DoNotOptimize(m);
     benchmark::DoNotOptimize(P);
+  }
+}
+
+void kalman1d_handwritten_eigen(benchmark::State& state) {
+  using mat = Eigen::Matrix<double, 1, 1>;
+  const std::vector<double>& z = readings();
+  const mat F = mat::Constant(a), H = mat::Identity(), Q = mat::Constant(q), R = mat::Constant(r);
+  mat x = mat::Zero(), P = mat::Identity();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    x = F * x;
+    P = F * P * F.transpose() + Q;
+    const mat S = H * P * H.transpose() + R;
+    const mat K = P * H.transpose() * S.inverse();
+    x = x + K * (mat::Constant(z[k++ & (reading_count - 1)]) - H * x);
+    P = (mat::Identity() - K * H) * P;
+    benchmark::DoNotOptimize(x.data());
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void kalman1d_handwritten_eigen_dynamic(benchmark::State& state) {
+  using mat = Eigen::MatrixXd;
+  const std::vector<double>& z = readings();
+  const mat F = mat::Constant(1, 1, a), H = mat::Identity(1, 1), Q = mat::Constant(1, 1, q),
+            R = mat::Constant(1, 1, r), I = mat::Identity(1, 1);
+  mat x = mat::Zero(1, 1), P = mat::Identity(1, 1);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    x = F * x;
+    P = F * P * F.transpose() + Q;
+    const mat S = H * P * H.transpose() + R;
+    const mat K = P * H.transpose() * S.inverse();
+    x = x + K * (mat::Constant(1, 1, z[k++ & (reading_count - 1)]) - H * x);
+    P = (I - K * H) * P;
+    benchmark::DoNotOptimize(x.data());
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
   }
 }
 
@@ -59,4 +116,6 @@ void kalman1d_handwritten(benchmark::State& state) {
 BENCHMARK(kalman1d_parametric);
 BENCHMARK(kalman1d_sampled);
 BENCHMARK(kalman1d_handwritten);
+BENCHMARK(kalman1d_handwritten_eigen);
+BENCHMARK(kalman1d_handwritten_eigen_dynamic);
 BENCHMARK_MAIN();

@@ -4,6 +4,7 @@
 #include "support.hpp"
 
 #include <functional>
+#include <thread>
 
 using namespace ces;
 using ces_test::check_within;
@@ -247,4 +248,42 @@ TEST_CASE("a 1-D Kalman filter of Gaussians is the closed-form filter", "[gaussi
   REQUIRE(is_gaussian(x));
   CHECK(mean(x) == Approx(m).epsilon(1e-13));
   CHECK(variance(x) == Approx(P).epsilon(1e-13));
+}
+
+TEST_CASE("copies of a Gaussian are read, extended and dropped on several threads", "[gaussian]") {
+  // The threads copy one recipe (atomic counts), read its samples (computed once, by whichever
+  // thread comes first), make closed-form steps of their own and hand some back: nodes made on
+  // one thread are freed on another (each thread caches its freed nodes).
+  const auto program = [] {
+    const prob<double> x = NORMAL1D(1.0, 4.0);
+    return std::vector<prob<double>>{x, 2.0 * x - 1.0, 3.0 - (2.0 * x - 1.0) / 4.0};
+  };
+  const auto eager = run(false, program);
+  ces_test::sampling s(2001, 7); // as run(): the same draws
+  parametric p(true);
+  const std::vector<prob<double>> shared = program();
+  constexpr std::size_t thread_count = 4, rounds = 200;
+  std::vector<std::vector<prob<double>>> handed_back(thread_count);
+  std::vector<int> mismatches(thread_count, 0);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < thread_count; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t round = 0; round < rounds; ++round) {
+        const std::vector<prob<double>> mine = shared;
+        for (std::size_t i = 0; i < mine.size(); ++i)
+          if (mine[i].values() != eager[i]) ++mismatches[t];
+        const prob<double> y = 2.0 * mine[0] - 1.0;
+        if (!is_gaussian(y) || y.values() != eager[1]) ++mismatches[t];
+        if (round % 10 == 0) handed_back[t].push_back(y);
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (std::size_t t = 0; t < thread_count; ++t) {
+    INFO("thread " << t);
+    CHECK(mismatches[t] == 0);
+    REQUIRE(handed_back[t].size() == rounds / 10);
+    CHECK(handed_back[t].back().values() == eager[1]);
+  }
+  handed_back.clear(); // the threads' nodes, freed on this one
+  CHECK(shared[2].values() == eager[2]);
 }

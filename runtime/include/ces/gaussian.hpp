@@ -23,8 +23,6 @@
 
 #include <ces/prob.hpp>
 
-#include <optional>
-
 namespace ces {
 
 // Which state a prob holds: exact atoms, N samples, or the Gaussian form (which stands for N
@@ -69,15 +67,15 @@ constexpr affine_op affine_of(const char* op, bool prob_left) {
   }
 }
 
-// Each returns nothing when the result is not a Gaussian the rule can give; the caller then runs
-// the operation on samples.
+// Each returns the result's node, or null when the result is not a Gaussian the rule can give (the
+// caller then runs the operation on samples); the caller wraps the node with
+// prob<double>::from_gaussian, so no prob is built and moved on the way.
 // x affine c, x a Gaussian.
-std::optional<prob<double>> gaussian_map(const prob<double>& x, affine_op op, double c);
+gaussian_ptr gaussian_map(const prob<double>& x, affine_op op, double c);
 // x OP y for op "+", "-", "*", "/": two Gaussians (+, -), or a Gaussian and a point mass.
-std::optional<prob<double>> gaussian_combine(const prob<double>& x, const prob<double>& y,
-                                             const char* op);
+gaussian_ptr gaussian_combine(const prob<double>& x, const prob<double>& y, const char* op);
 // multiply(x, y) of two Gaussians: N((m1 v2 + m2 v1) / (v1 + v2), v1 v2 / (v1 + v2)).
-std::optional<prob<double>> gaussian_multiply(const prob<double>& x, const prob<double>& y);
+gaussian_ptr gaussian_multiply(const prob<double>& x, const prob<double>& y);
 
 } // namespace detail
 
@@ -92,9 +90,9 @@ struct normal_likelihood {
 };
 namespace detail {
 // multiply(x, f) on a Gaussian x, exactly (the Kalman update); log_evidence (optional) receives
-// log N(z; h m, h^2 v + r). Nothing when x is not a Gaussian: likelihood.hpp reweights samples.
-std::optional<prob<double>> gaussian_update(const prob<double>& x, const normal_likelihood& f,
-                                            double* log_evidence);
+// log N(z; h m, h^2 v + r). Null when x is not a Gaussian: likelihood.hpp reweights samples.
+gaussian_ptr gaussian_update(const prob<double>& x, const normal_likelihood& f,
+                             double* log_evidence);
 } // namespace detail
 
 } // namespace ces

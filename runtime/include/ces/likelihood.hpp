@@ -90,7 +90,8 @@ prob<T> multiply_by_likelihood(const prob<T>& x, F& f, bool log_domain, double* 
   if constexpr (std::is_same_v<T, double> &&
                 std::is_same_v<std::remove_cvref_t<F>, normal_likelihood>)
     if (!log_domain && x.gaussian_form()) // the Kalman update (gaussian.hpp)
-      if (auto r = gaussian_update(x, f, log_evidence)) return std::move(*r);
+      if (auto g = gaussian_update(x, f, log_evidence))
+        return prob<double>::from_gaussian(std::move(g));
   std::vector<double> w;
   evaluate_log_likelihoods(x.values(), f, log_domain, w);
   const double log_z = normalise_log_likelihoods(w, x.weights_or_null());

@@ -238,7 +238,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
                                             decltype(std::declval<T>() OP std::declval<U>())> &&   \
                   std::is_same_v<U, double>)                                                       \
       if (x.gaussian_form() || y.gaussian_form())                                                  \
-        if (auto r = detail::gaussian_combine(x, y, #OP)) return std::move(*r);                    \
+        if (auto g = detail::gaussian_combine(x, y, #OP))                                          \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     return detail::combine<detail::pure_operands_v<T, U>>(x, y, [](const T& a, const U& b) {       \
       CHECK;                                                                                       \
       return a OP b;                                                                               \
@@ -250,8 +251,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     if constexpr (detail::gaussian_affine_v<T, U,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (x.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(x, detail::affine_of(#OP, true), double(c)))             \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(x, detail::affine_of(#OP, true), double(c)))             \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     return detail::map<detail::pure_operands_v<T, U>>(x, [&c](const T& a) {                        \
       const U& b = c;                                                                              \
       CHECK;                                                                                       \
@@ -264,8 +265,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     if constexpr (detail::gaussian_affine_v<U, T,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (y.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(y, detail::affine_of(#OP, false), double(c)))            \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(y, detail::affine_of(#OP, false), double(c)))            \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     return detail::map<detail::pure_operands_v<T, U>>(y, [&c](const U& b) {                        \
       const T& a = c;                                                                              \
       CHECK;                                                                                       \
@@ -310,8 +311,8 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
   auto operator OP(const prob<T>& x) {                                                             \
     if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
       if (x.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0))                   \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0))                   \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     return detail::map<detail::pure_operands_v<T, T>>(x, [](const T& a) { return OP a; });         \
   }
 CES_DETAIL_UNARY_OPERATOR(-)

@@ -196,7 +196,39 @@ void check_truncation_eps(double eps);
 
 // The Gaussian form of a prob<double> (defined in runtime/src/core/gaussian.cpp).
 struct gaussian;
-using gaussian_ptr = std::shared_ptr<const gaussian>;
+void gaussian_retain(const gaussian& g) noexcept;  // one more reference (atomic)
+void gaussian_release(const gaussian& g) noexcept; // one reference less; the last frees the node
+// A counted reference to an immutable Gaussian node (an intrusive count, one allocation a node):
+// copies share the node and may be read and destroyed on several threads.
+class gaussian_ptr {
+public:
+  gaussian_ptr() noexcept = default;
+  explicit gaussian_ptr(const gaussian* adopted) noexcept : g_(adopted) {} // takes one reference
+  gaussian_ptr(const gaussian_ptr& o) noexcept : g_(o.g_) {
+    if (g_) gaussian_retain(*g_);
+  }
+  gaussian_ptr(gaussian_ptr&& o) noexcept : g_(o.g_) { o.g_ = nullptr; }
+  gaussian_ptr& operator=(gaussian_ptr o) noexcept {
+    std::swap(g_, o.g_);
+    return *this;
+  }
+  ~gaussian_ptr() {
+    if (g_) gaussian_release(*g_);
+  }
+  void reset() noexcept { gaussian_ptr().swap(*this); }
+  void swap(gaussian_ptr& o) noexcept { std::swap(g_, o.g_); }
+  const gaussian* get() const noexcept { return g_; }
+  const gaussian& operator*() const noexcept { return *g_; }
+  const gaussian* operator->() const noexcept { return g_; }
+  explicit operator bool() const noexcept { return g_ != nullptr; }
+  bool operator==(std::nullptr_t) const noexcept { return g_ == nullptr; }
+
+private:
+  const gaussian* g_ = nullptr;
+};
+// The log density of N(mean, variance) for a node that keeps one (NORMAL1D's, multiply's), made on
+// first use; an empty pointer for the others (a map drops the density, as on samples).
+const density_ptr<double>& gaussian_density(const gaussian& g);
 const std::vector<double>& gaussian_values(const gaussian& g); // the N samples, computed once
 std::size_t gaussian_size(const gaussian& g);
 double gaussian_mean(const gaussian& g);
@@ -337,12 +369,11 @@ public:
   }
 
   // A Gaussian (gaussian.hpp): sampled, its N samples computed when values() is first called.
-  static prob from_gaussian(detail::gaussian_ptr g,
-                            detail::density_ptr<T> density = {}) requires std::same_as<T, double> {
+  // Its density, if it keeps one, is the node's (gaussian_density).
+  static prob from_gaussian(detail::gaussian_ptr g) requires std::same_as<T, double> {
     prob r(raw_tag{});
     r.exact_ = false;
     r.gauss_ = std::move(g);
-    r.density_ = std::move(density);
     return r;
   }
 
@@ -367,7 +398,11 @@ public:
   double weight(std::size_t i) const {
     return weights_.empty() ? 1.0 / static_cast<double>(size()) : weights_[i];
   }
-  const detail::density_ptr<T>& density() const { return density_; }
+  const detail::density_ptr<T>& density() const {
+    if constexpr (std::same_as<T, double>)
+      if (gauss_) return detail::gaussian_density(*gauss_);
+    return density_;
+  }
   // Per-sample scores for learning (learn.hpp); null unless an approximator influenced this.
   const detail::scores_ptr& scores() const { return scores_; }
   void set_scores(detail::scores_ptr s) { scores_ = std::move(s); }
@@ -430,6 +465,7 @@ public:
     if constexpr (std::same_as<T, double>)
       if (gauss_) { // truncation works on the samples
         values_ = detail::gaussian_values(*gauss_);
+        density_ = detail::gaussian_density(*gauss_);
         gauss_.reset();
       }
     if (values_.size() <= 1) return *this;

@@ -58,7 +58,7 @@ struct prob_access {
   static std::vector<T>& values(prob<T>& p) { return p.values_; }
   static std::vector<double>& weights(prob<T>& p) { return p.weights_; }
   static bool& exact(prob<T>& p) { return p.exact_; }
-  static bool plain(const prob<T>& p) { return !p.density_ && !p.scores_; }
+  static bool plain(const prob<T>& p) { return !p.density() && !p.scores_; }
   static const detail::gaussian_ptr* gauss(const prob<T>& p) {
     if constexpr (std::is_same_v<T, double>)
       return p.gauss_ ? &p.gauss_ : nullptr;

@@ -24,11 +24,16 @@ constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 void require(bool ok, const char* message) {
   if (!ok) throw error(message);
 }
-// The message is formatted only when the check fails: a library call in a filter's loop (a
-// Gaussian NORMAL1D costs a few hundred nanoseconds) must not pay for fmt.
+// The message is formatted only when the check fails, in a function of its own: a library call
+// in a filter's loop (a Gaussian NORMAL1D is a few tens of nanoseconds) pays one comparison.
 template <class... A>
-void require(bool ok, fmt::format_string<A...> message, A&&... args) {
-  if (!ok) throw error(fmt::format(message, std::forward<A>(args)...));
+[[noreturn, gnu::cold, gnu::noinline]] void fail(fmt::format_string<A...> message, A&&... args) {
+  throw error(fmt::format(message, std::forward<A>(args)...));
+}
+template <class... A>
+[[gnu::always_inline]] inline void require(bool ok, fmt::format_string<A...> message, A&&... args) {
+  if (!ok) [[unlikely]]
+    fail(message, std::forward<A>(args)...);
 }
 void require_finite(const char* fn, const char* param, double v) {
   require(std::isfinite(v), "{}: {} = {} must be a finite number", fn, param, v);

@@ -13,7 +13,7 @@ namespace ces::detail {
 
 prob<double> multiply_double(const prob<double>& x, const prob<double>& y) {
   if (x.gaussian_form() && y.gaussian_form())
-    if (auto r = gaussian_multiply(x, y)) return std::move(*r);
+    if (auto g = gaussian_multiply(x, y)) return prob<double>::from_gaussian(std::move(g));
   if (x.is_exact() && y.is_exact()) return multiply_by_mass(x, y);
   if (x.is_exact()) return exact_by_density(x, y);
   if (y.is_exact()) return exact_by_density(y, x);

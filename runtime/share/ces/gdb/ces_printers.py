@@ -57,7 +57,7 @@ def _gaussian(v):
     sd when the runtime was built with debug information, else what it is; None when v is not
     one."""
     try:
-        ptr = v["gauss_"]["_M_ptr"]
+        ptr = v["gauss_"]["g_"]  # detail::gaussian_ptr, an intrusive counted pointer (prob.hpp)
     except gdb.error:
         return None
     if int(ptr) == 0:
