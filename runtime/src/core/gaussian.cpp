@@ -16,7 +16,8 @@
 // Cost: a closed-form operation makes one node, in one allocation that usually comes from the
 // thread's cache of freed nodes (no malloc), with an intrusive atomic count (gaussian_ptr, in
 // prob.hpp). A release that sees the count at 1 frees the node without an atomic
-// read-modify-write (it holds the only reference, so no other thread can be copying it). The
+// read-modify-write (it holds the only reference, so no other thread can be copying it), and a
+// process with one thread updates counts with plain loads and stores. The
 // density of a node that keeps one (NORMAL1D's, multiply's) is made only when something asks for
 // it (multiply of samples by the Gaussian, truncation), and so is its log(2 pi v).
 #include <ces/config.hpp>
@@ -34,6 +35,7 @@
 #include <new>
 
 #include "core/draws.hpp"
+#include "kernels/block_cache.hpp"
 
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 32))
 #include <sys/single_threaded.h>
@@ -84,60 +86,12 @@ struct normal_density final : log_density<double> {
 
 const density_ptr<double> no_density;
 
-// Each thread keeps up to cache_limit freed node blocks for its next nodes (a Kalman step makes
-// and drops five). Every block is a plain operator new block of one node, so a node freed on
-// another thread than the one that made it simply joins that thread's cache.
-constexpr unsigned cache_limit = 64;
-struct free_block {
-  free_block* next;
-};
-struct block_cache {
-  free_block* head = nullptr;
-  unsigned count = 0;
-  bool registered = false; // the thread's drain is set up
-  bool closed = false;     // the thread is ending: blocks go back to operator delete
-};
-constinit thread_local block_cache cache; // trivially destructible: no guard on access
-
-struct cache_drain {
-  ~cache_drain() {
-    cache.closed = true;
-    while (free_block* b = cache.head) {
-      cache.head = b->next;
-      ::operator delete(b, sizeof(gaussian));
-    }
-    cache.count = 0;
-  }
-};
-
-void* take_block() {
-  block_cache& c = cache;
-  if (free_block* b = c.head) {
-    c.head = b->next;
-    --c.count;
-    return b;
-  }
-  return ::operator new(sizeof(gaussian));
-}
-
-void give_block(void* p) noexcept {
-  block_cache& c = cache;
-  if (c.count < cache_limit && !c.closed) {
-    if (!c.registered) {
-      static thread_local cache_drain drain; // frees the thread's cache when the thread ends
-      (void)drain;
-      c.registered = true;
-    }
-    c.head = new (p) free_block{c.head};
-    ++c.count;
-    return;
-  }
-  ::operator delete(p, sizeof(gaussian));
-}
+// The nodes' blocks: a thread's freed nodes are its next ones (kernels/block_cache.hpp).
+using node_blocks = block_cache<sizeof(gaussian)>;
 
 // A new node (count 1), owned by the returned pointer.
 gaussian_ptr make_node(gaussian*& out) {
-  out = new (take_block()) gaussian;
+  out = new (node_blocks::take()) gaussian;
   return gaussian_ptr(out);
 }
 
@@ -262,7 +216,7 @@ void gaussian_release(const gaussian& g) noexcept {
   if (last) {
     auto* node = const_cast<gaussian*>(&g);
     node->~gaussian(); // releases its children (recipes are at most max_depth deep)
-    give_block(node);
+    node_blocks::give(node);
   }
 }
 
