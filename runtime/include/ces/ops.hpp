@@ -239,7 +239,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
                                             decltype(std::declval<T>() OP std::declval<U>())> &&   \
                   std::is_same_v<U, double>)                                                       \
       if (x.gaussian_form() || y.gaussian_form() || x.mixture_form() || y.mixture_form()) {        \
-        if (auto r = detail::gaussian_combine(x, y, #OP)) return std::move(*r);                    \
+        if (auto g = detail::gaussian_combine(x, y, #OP))                                          \
+          return prob<double>::from_gaussian(std::move(g));                                        \
         if (auto r = detail::mixture_combine(x, y, #OP)) return std::move(*r);                     \
       }                                                                                            \
     return detail::combine<detail::pure_operands_v<T, U>>(x, y, [](const T& a, const U& b) {       \
@@ -253,8 +254,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     if constexpr (detail::gaussian_affine_v<T, U,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (x.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(x, detail::affine_of(#OP, true), double(c)))             \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(x, detail::affine_of(#OP, true), double(c)))             \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     if constexpr (detail::gaussian_affine_v<T, U,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (x.mixture_form())                                                                        \
@@ -272,8 +273,8 @@ inline constexpr bool is_plain_operand_v = !is_prob_v<X> && !stream_like<std::re
     if constexpr (detail::gaussian_affine_v<U, T,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (y.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(y, detail::affine_of(#OP, false), double(c)))            \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(y, detail::affine_of(#OP, false), double(c)))            \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     if constexpr (detail::gaussian_affine_v<U, T,                                                  \
                                             decltype(std::declval<T>() OP std::declval<U>())>)     \
       if (y.mixture_form())                                                                        \
@@ -323,8 +324,8 @@ CES_DETAIL_BINARY_OPERATOR(||, CES_DETAIL_NO_CHECK)
   auto operator OP(const prob<T>& x) {                                                             \
     if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
       if (x.gaussian_form())                                                                       \
-        if (auto r = detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0))                   \
-          return std::move(*r);                                                                    \
+        if (auto g = detail::gaussian_map(x, detail::unary_affine_of(#OP), 0.0))                   \
+          return prob<double>::from_gaussian(std::move(g));                                        \
     if constexpr (std::is_same_v<decltype(OP std::declval<T>()), double>)                          \
       if (x.mixture_form())                                                                        \
         if (auto r = detail::mixture_map(x, detail::unary_affine_of(#OP), 0.0))                    \
