@@ -28,5 +28,5 @@ add_subdirectory(experiments)
 # The Gaussian form beside samples and a hand-written Kalman filter (gaussian_bench.cpp): small, so
 # it builds without cesc.
 add_executable(ces_bench_gaussian gaussian_bench.cpp)
-target_link_libraries(ces_bench_gaussian PRIVATE ces::runtime benchmark::benchmark)
+target_link_libraries(ces_bench_gaussian PRIVATE ces::runtime benchmark::benchmark Eigen3::Eigen)
 target_compile_options(ces_bench_gaussian PRIVATE -O3 -Wall -Wextra)

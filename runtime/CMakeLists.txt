@@ -30,6 +30,8 @@ add_library(ces_runtime
   src/core/draws.cpp
   src/core/engine.cpp
   src/core/gaussian.cpp
+  src/core/gaussian_nd.cpp
+  src/core/gaussian_nd_rules.cpp
   src/core/library.cpp
   src/core/likelihood.cpp
   src/core/multiply.cpp

@@ -24,6 +24,7 @@ add_executable(ces_runtime_tests
   runtime/test_errors.cpp
   runtime/test_exact.cpp
   runtime/test_gaussian.cpp
+  runtime/test_gaussian_nd.cpp
   runtime/test_isa.cpp
   runtime/test_learning.cpp
   runtime/test_likelihood.cpp

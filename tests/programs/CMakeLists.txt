@@ -24,6 +24,15 @@ add_test(NAME "program: a Kalman filter of prob<double> is the closed-form filte
 add_test(NAME "program: CES_PARAMETRIC=0 runs the Kalman filter on samples" COMMAND ces_kalman)
 set_tests_properties("program: CES_PARAMETRIC=0 runs the Kalman filter on samples" PROPERTIES
                      ENVIRONMENT "CES_PARAMETRIC=0" PASS_REGULAR_EXPRESSION "every state Gaussian: no")
+# A 2-D constant-velocity tracker of prob<vector<double>> (tracker.ces) is the closed-form filter;
+# with CES_PARAMETRIC=0 it runs on samples (N = 1000).
+add_ces_executable(ces_tracker tracker.ces)
+add_test(NAME "program: a 2-D tracker of prob<vector<double>> is the closed-form filter"
+         COMMAND ces_tracker)
+add_test(NAME "program: CES_PARAMETRIC=0 runs the 2-D tracker on samples" COMMAND ces_tracker)
+set_tests_properties("program: CES_PARAMETRIC=0 runs the 2-D tracker on samples" PROPERTIES
+                     ENVIRONMENT "CES_PARAMETRIC=0;CES_SAMPLES=1000"
+                     PASS_REGULAR_EXPRESSION "every state Gaussian: no")
 
 # Training with default settings (docs/language.md, "Function approximators"): a net trained
 # only through a branch in a problock, and a plain double computed from an expectation trained

@@ -10,6 +10,7 @@
 #include <ces/fa.hpp>
 #include <ces/format.hpp>
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_nd.hpp>
 #include <ces/library.hpp>
 #include <ces/likelihood.hpp>
 #include <ces/multiply.hpp>

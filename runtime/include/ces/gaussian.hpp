@@ -34,7 +34,7 @@ enum class prob_form { exact, sampled, gaussian };
 template <class T>
 prob_form form(const prob<T>& x) {
   if (x.is_exact()) return prob_form::exact;
-  if constexpr (std::is_same_v<T, double>)
+  if constexpr (detail::has_gaussian_form_v<T>) // prob<double>, prob<vector<double>>
     if (x.gaussian_form()) return prob_form::gaussian;
   return prob_form::sampled;
 }

@@ -20,6 +20,7 @@
 
 #include <ces/engine.hpp>
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_nd.hpp>
 #include <ces/learn.hpp>
 #include <ces/multiply.hpp>
 #include <ces/parallel.hpp>
@@ -91,6 +92,10 @@ prob<T> multiply_by_likelihood(const prob<T>& x, F& f, bool log_domain, double* 
                 std::is_same_v<std::remove_cvref_t<F>, normal_likelihood>)
     if (!log_domain && x.gaussian_form()) // the Kalman update (gaussian.hpp)
       if (auto r = gaussian_update(x, f, log_evidence)) return std::move(*r);
+  if constexpr (std::is_same_v<T, std::vector<double>> &&
+                std::is_same_v<std::remove_cvref_t<F>, normal_likelihood_nd>)
+    if (!log_domain && x.gaussian_form()) // the Kalman update (gaussian_nd.hpp)
+      if (auto r = gaussian_nd_update(x, f, log_evidence)) return std::move(*r);
   std::vector<double> w;
   evaluate_log_likelihoods(x.values(), f, log_domain, w);
   const double log_z = normalise_log_likelihoods(w, x.weights_or_null());

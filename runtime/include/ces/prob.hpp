@@ -27,7 +27,8 @@
 // docs/language.md "Parametric form"): exact mean and variance plus the recipe of the N samples
 // it stands for, which values() computes on first use (bit-identical to the samples the eager
 // operations would have drawn). Every observer below sees a sampled prob of N equal-weight
-// samples; mean and variance are exact.
+// samples; mean and variance are exact. A prob<vector<double>> may hold the multivariate form
+// the same way (gaussian_nd.hpp: mean vector and covariance).
 #pragma once
 
 #include <ces/config.hpp>
@@ -205,6 +206,28 @@ double gaussian_mean(const gaussian& g);
 prob<double> gaussian_restored(double mean, double variance, std::vector<double> samples);
 double gaussian_variance(const gaussian& g);
 
+// The Gaussian form of a prob<vector<double>> (gaussian_nd.hpp, core/gaussian_nd.cpp).
+struct gaussian_nd;
+using gaussian_nd_ptr = std::shared_ptr<const gaussian_nd>;
+const std::vector<std::vector<double>>& gaussian_nd_values(const gaussian_nd& g);
+std::size_t gaussian_nd_size(const gaussian_nd& g);
+std::vector<double> gaussian_nd_mean(const gaussian_nd& g);
+
+// The node type of a prob<T>'s Gaussian form (null for every T without one).
+template <class T>
+struct gaussian_node {
+  using type = gaussian_ptr;
+};
+template <>
+struct gaussian_node<std::vector<double>> {
+  using type = gaussian_nd_ptr;
+};
+template <class T>
+using gaussian_node_t = typename gaussian_node<T>::type;
+template <class T>
+inline constexpr bool has_gaussian_form_v =
+    std::is_same_v<T, double> || std::is_same_v<T, std::vector<double>>;
+
 } // namespace detail
 
 template <class T>
@@ -336,9 +359,10 @@ public:
     return r;
   }
 
-  // A Gaussian (gaussian.hpp): sampled, its N samples computed when values() is first called.
-  static prob from_gaussian(detail::gaussian_ptr g,
-                            detail::density_ptr<T> density = {}) requires std::same_as<T, double> {
+  // A Gaussian (gaussian.hpp, gaussian_nd.hpp): sampled, its N samples computed when values() is
+  // first called.
+  static prob from_gaussian(detail::gaussian_node_t<T> g, detail::density_ptr<T> density = {})
+  requires detail::has_gaussian_form_v<T> {
     prob r(raw_tag{});
     r.exact_ = false;
     r.gauss_ = std::move(g);
@@ -351,15 +375,19 @@ public:
   std::size_t size() const {
     if constexpr (std::same_as<T, double>)
       if (gauss_) return detail::gaussian_size(*gauss_);
+    if constexpr (std::same_as<T, std::vector<double>>)
+      if (gauss_) return detail::gaussian_nd_size(*gauss_);
     return values_.size();
   }
   const std::vector<T>& values() const {
     if constexpr (std::same_as<T, double>)
       if (gauss_) return detail::gaussian_values(*gauss_);
+    if constexpr (std::same_as<T, std::vector<double>>)
+      if (gauss_) return detail::gaussian_nd_values(*gauss_);
     return values_;
   }
-  // The Gaussian form (null unless this is one; see gaussian.hpp).
-  const detail::gaussian_ptr& gaussian_form() const { return gauss_; }
+  // The Gaussian form (null unless this is one; see gaussian.hpp, gaussian_nd.hpp).
+  const detail::gaussian_node_t<T>& gaussian_form() const { return gauss_; }
   // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
   const std::vector<double>& weights() const { return weights_; }
   // The weights as the sample loops take them: nullptr when all are equal.
@@ -412,6 +440,7 @@ public:
     return s;
   }
   std::vector<double> expectation_vector() const requires std::same_as<T, std::vector<double>> {
+    if (gauss_) return detail::gaussian_nd_mean(*gauss_); // exact
     std::vector<double> m(values_.front().size(), 0.0);
     for (std::size_t i = 0; i < values_.size(); ++i) {
       const auto& v = values_[i];
@@ -427,9 +456,9 @@ public:
   prob& truncate(double eps) {
     detail::check_truncation_eps(eps);
     if (eps == 0.0) return *this;
-    if constexpr (std::same_as<T, double>)
+    if constexpr (detail::has_gaussian_form_v<T>)
       if (gauss_) { // truncation works on the samples
-        values_ = detail::gaussian_values(*gauss_);
+        values_ = values();
         gauss_.reset();
       }
     if (values_.size() <= 1) return *this;
@@ -511,7 +540,8 @@ private:
   bool exact_ = true;
   detail::density_ptr<T> density_;
   detail::scores_ptr scores_;
-  detail::gaussian_ptr gauss_; // set only for prob<double>; values_ is empty while it is
+  // Set only for prob<double> and prob<vector<double>>; values_ is empty while it is.
+  detail::gaussian_node_t<T> gauss_;
 };
 
 template <class T>

@@ -29,6 +29,7 @@
 // its loop, naming the variable.
 #pragma once
 
+#include <ces/gaussian_nd.hpp>
 #include <ces/prob.hpp>
 
 #include <concepts>
@@ -59,8 +60,8 @@ struct prob_access {
   static std::vector<double>& weights(prob<T>& p) { return p.weights_; }
   static bool& exact(prob<T>& p) { return p.exact_; }
   static bool plain(const prob<T>& p) { return !p.density_ && !p.scores_; }
-  static const detail::gaussian_ptr* gauss(const prob<T>& p) {
-    if constexpr (std::is_same_v<T, double>)
+  static const detail::gaussian_node_t<T>* gauss(const prob<T>& p) {
+    if constexpr (detail::has_gaussian_form_v<T>)
       return p.gauss_ ? &p.gauss_ : nullptr;
     else
       return nullptr;
@@ -155,6 +156,23 @@ struct snapshot_io<prob<T>> {
   static bool save(const void* p, std::string& out) {
     auto& x = *const_cast<prob<T>*>(static_cast<const prob<T>*>(p));
     if constexpr (supported) {
+      if constexpr (std::is_same_v<T, std::vector<double>>)
+        if (const detail::gaussian_nd_ptr* g = prob_access<T>::gauss(x); g && !x.scores()) {
+          // The Gaussian form: its parameters, whether it is its own density (which the restored
+          // node computes again from the covariance, bit for bit), and its samples (computed
+          // now, the numbers the run computes whenever it reads them).
+          const char form = 2;
+          put_raw(out, &form, 1);
+          put_value(out, gaussian_nd_mean(**g));
+          put_value(out, gaussian_nd_covariance(**g));
+          const char dens = x.density() ? 1 : 0;
+          put_raw(out, &dens, 1);
+          const std::vector<std::vector<double>>& values = gaussian_nd_values(**g);
+          const std::uint64_t n = values.size();
+          put_raw(out, &n, sizeof n);
+          for (const auto& v : values) put_value(out, v);
+          return true;
+        }
       if (!prob_access<T>::plain(x)) return false;
       if constexpr (std::is_same_v<T, double>)
         if (const detail::gaussian_ptr* g = prob_access<T>::gauss(x)) {
@@ -192,6 +210,21 @@ struct snapshot_io<prob<T>> {
           get_value(in, samples);
           if (samples.empty()) get_raw(in, nullptr, in.size() + 1);
           *static_cast<prob<T>*>(p) = gaussian_restored(m, v, std::move(samples));
+          return;
+        }
+      if constexpr (std::is_same_v<T, std::vector<double>>)
+        if (exact == 2) { // the Gaussian form
+          std::vector<double> m, c;
+          get_value(in, m);
+          get_value(in, c);
+          char dens = 0;
+          get_raw(in, &dens, 1);
+          std::uint64_t n = 0;
+          get_raw(in, &n, sizeof n);
+          if (n == 0 || n > in.size()) get_raw(in, nullptr, in.size() + 1);
+          std::vector<std::vector<double>> samples(n);
+          for (auto& v : samples) get_value(in, v);
+          *static_cast<prob<T>*>(p) = gaussian_nd_restored(m, c, std::move(samples), dens != 0);
           return;
         }
       prob_access<T>::exact(x) = exact != 0;

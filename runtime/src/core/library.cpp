@@ -1,14 +1,14 @@
-// The distribution library (see library.hpp). Eigen is used here, for NORMALND, and stays out of
-// the public headers.
+// The distribution library (see library.hpp). NORMALND's factor and draw are in
+// core/gaussian_nd.cpp (with Eigen, which stays out of the public headers).
 #include <ces/engine.hpp>
 #include <ces/error.hpp>
 #include <ces/gaussian.hpp>
+#include <ces/gaussian_nd.hpp>
 #include <ces/library.hpp>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -221,66 +221,31 @@ prob<int> CATEGORICAL(const std::vector<double>& weights) {
   return prob<int>::from_weighted_atoms(std::move(v), std::move(p));
 }
 
-namespace {
-struct normal_nd_density final : detail::log_density<std::vector<double>> {
-  Eigen::VectorXd mean;
-  Eigen::MatrixXd lower; // Cholesky factor L of the covariance
-  double log_norm = 0.0;
-  double operator()(const std::vector<double>& v) const override {
-    if (static_cast<Eigen::Index>(v.size()) != mean.size()) return neg_inf;
-    const Eigen::VectorXd d = Eigen::Map<const Eigen::VectorXd>(v.data(), mean.size()) - mean;
-    const Eigen::VectorXd z = lower.triangularView<Eigen::Lower>().solve(d);
-    return log_norm - 0.5 * z.squaredNorm();
-  }
-};
-} // namespace
-
 prob<std::vector<double>> NORMALND(const std::vector<double>& mean,
                                    const std::vector<std::vector<double>>& covariance) {
   const std::size_t d = mean.size();
   require(d > 0, "NORMALND: the mean is empty");
   require(covariance.size() == d, "NORMALND: the covariance has {} rows for a mean of size {}",
           covariance.size(), d);
-  Eigen::MatrixXd cov(d, d);
+  std::vector<double> c(d * d);
+  double scale = 1.0, asymmetry = 0.0;
   for (std::size_t i = 0; i < d; ++i) {
     require_finite("NORMALND", "mean element", mean[i]);
     require(covariance[i].size() == d, "NORMALND: covariance row {} has {} entries, not {}", i,
             covariance[i].size(), d);
     for (std::size_t j = 0; j < d; ++j) {
       require_finite("NORMALND", "covariance entry", covariance[i][j]);
-      cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = covariance[i][j];
+      c[i * d + j] = covariance[i][j];
+      scale = std::max(scale, std::abs(covariance[i][j]));
     }
   }
-  const double scale = std::max(1.0, cov.cwiseAbs().maxCoeff());
-  require((cov - cov.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale,
-          "NORMALND: the covariance is not symmetric");
-  Eigen::MatrixXd factor;
-  std::shared_ptr<normal_nd_density> density;
-  Eigen::LLT<Eigen::MatrixXd> llt(cov);
-  if (llt.info() == Eigen::Success) {
-    factor = llt.matrixL();
-    density = std::make_shared<normal_nd_density>();
-    density->mean = Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(d));
-    density->lower = factor;
-    density->log_norm = -0.5 * static_cast<double>(d) * std::log(2.0 * M_PI) -
-                        factor.diagonal().array().log().sum();
-  } else {
-    // Singular but positive semi-definite: sample through the eigen decomposition; no density.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
-    require(eig.eigenvalues().minCoeff() >= -1e-12 * scale,
-            "NORMALND: the covariance is not positive semi-definite (eigenvalue {})",
-            eig.eigenvalues().minCoeff());
-    factor = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  }
-  const std::size_t n = detail::sample_count();
-  std::vector<std::vector<double>> out(n, std::vector<double>(d));
-  Eigen::VectorXd z(d);
-  for (auto& v : out) {
-    for (std::size_t i = 0; i < d; ++i) z[static_cast<Eigen::Index>(i)] = detail::standard_normal();
-    const Eigen::VectorXd x = factor * z;
-    for (std::size_t i = 0; i < d; ++i) v[i] = mean[i] + x[static_cast<Eigen::Index>(i)];
-  }
-  return prob<std::vector<double>>::from_samples(std::move(out), {}, density);
+  for (std::size_t i = 0; i < d; ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      asymmetry = std::max(asymmetry, std::abs(c[i * d + j] - c[j * d + i]));
+  require(asymmetry <= 1e-9 * scale, "NORMALND: the covariance is not symmetric");
+  // Both forms draw the d N normals in one bulk draw and factor the covariance there
+  // (core/gaussian_nd.cpp): the Gaussian form's samples, when read, are the eager ones.
+  return detail::normal_nd(mean, std::move(c));
 }
 
 } // namespace ces
