@@ -132,6 +132,10 @@ double gaussian_nd::operator()(const std::vector<double>& v) const {
 bool factor_of(const double* cov, std::size_t d, double* f, double* log_norm, bool strict) {
   using small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, small_dim,
                               small_dim>;
+  // Fixed sizes for the dimensions most filters have (Eigen unrolls them).
+  if (d == 2) return factor_in<Eigen::Matrix2d>(cov, d, f, log_norm, strict);
+  if (d == 3) return factor_in<Eigen::Matrix3d>(cov, d, f, log_norm, strict);
+  if (d == 4) return factor_in<Eigen::Matrix4d>(cov, d, f, log_norm, strict);
   if (d <= small_dim) return factor_in<small>(cov, d, f, log_norm, strict);
   return factor_in<Eigen::MatrixXd>(cov, d, f, log_norm, strict);
 }

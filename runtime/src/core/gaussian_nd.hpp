@@ -14,8 +14,10 @@
 
 #include <ces/gaussian_nd.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <memory>
 #include <mutex>
 #include <vector>
 
@@ -23,14 +25,44 @@
 
 namespace ces::detail {
 
+// A node's parameters: inside the node up to dimension 4 (mean, covariance and a 4 x 4 factor, or
+// A and b), on the heap beyond. The node is neither copied nor moved, so data() stays valid.
+class node_params {
+public:
+  node_params() = default;
+  node_params(const node_params&) = delete;
+  node_params& operator=(const node_params&) = delete;
+  void resize(std::size_t n) {
+    size_ = n;
+    if (n > local_size) {
+      heap_ = std::make_unique<double[]>(n);
+      data_ = heap_.get();
+    } else {
+      std::fill(local_, local_ + n, 0.0);
+    }
+  }
+  std::size_t size() const { return size_; }
+  double* data() { return data_; }
+  const double* data() const { return data_; }
+  double& operator[](std::size_t i) { return data_[i]; }
+  double operator[](std::size_t i) const { return data_[i]; }
+
+private:
+  static constexpr std::size_t local_size = 40;
+  double local_[local_size];
+  double* data_ = local_;
+  std::unique_ptr<double[]> heap_;
+  std::size_t size_ = 0;
+};
+
 struct gaussian_nd final : log_density<std::vector<double>> {
   enum class kind : unsigned char { draw, linear, sum, difference };
   std::size_t d = 0;    // the dimension
   std::size_t n = 0;    // the samples it stands for
   std::size_t d_in = 0; // linear: the operand's dimension
   // mean (d), covariance (d x d, row-major), then draw: F (d x d); linear: A (d x d_in), b (d, when
-  // has_b). One buffer: one allocation per node.
-  std::vector<double> par;
+  // has_b). One buffer, inside the node for small dimensions.
+  node_params par;
   bool has_density = false; // draw: F is the Cholesky factor of a positive definite covariance
   bool has_b = false;
   kind k = kind::draw;

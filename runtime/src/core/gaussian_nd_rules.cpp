@@ -23,11 +23,15 @@ namespace detail {
 namespace {
 
 constexpr int cap = 8;
-using mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, cap, cap>;
-using col = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, cap, 1>;
-using row_map = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                               Eigen::RowMajor>>;
-using vec_map = Eigen::Map<const Eigen::VectorXd>;
+
+// Matrices of D x E, fixed-size when D and E are (Eigen unrolls them), else of capacity cap (no
+// heap either way). Column-major (a row vector row-major): a row-major matrix is read as its
+// transpose.
+template <int D>
+constexpr int max_of = D == Eigen::Dynamic ? cap : D;
+template <int D, int E>
+using fixed = Eigen::Matrix<double, D, E, D == 1 && E != 1 ? Eigen::RowMajor : Eigen::ColMajor,
+                            max_of<D>, max_of<E>>;
 
 bool all_finite(const std::vector<double>& v) {
   for (double x : v)
@@ -36,44 +40,144 @@ bool all_finite(const std::vector<double>& v) {
 }
 
 // A fresh draw of the closed-form result (mean m, covariance c) of a rule on n samples; nothing
-// when it is not finite.
+// when it is not finite. The covariance is made exactly symmetric (the mean of both triangles).
 template <class M, class C>
-std::optional<prob<std::vector<double>>> fresh_result(const M& m, C& c, std::size_t n) {
+std::optional<prob<std::vector<double>>> fresh_result(const M& m, const C& c, std::size_t n) {
   const auto d = static_cast<std::size_t>(m.size());
   double buf_m[cap], buf_c[cap * cap];
-  if (d > static_cast<std::size_t>(cap)) return std::nullopt; // the caller checked
   for (std::size_t i = 0; i < d; ++i) {
     buf_m[i] = m(static_cast<Eigen::Index>(i));
+    if (!std::isfinite(buf_m[i])) return std::nullopt;
     for (std::size_t j = i; j < d; ++j) {
       const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
       buf_c[i * d + j] = buf_c[j * d + i] = 0.5 * (c(ii, jj) + c(jj, ii));
+      if (!std::isfinite(buf_c[i * d + j])) return std::nullopt;
     }
   }
-  for (std::size_t i = 0; i < d; ++i)
-    if (!std::isfinite(buf_m[i])) return std::nullopt;
-  for (std::size_t i = 0; i < d * d; ++i)
-    if (!std::isfinite(buf_c[i])) return std::nullopt;
   return nd_prob(fresh_nd(buf_m, buf_c, d, n, false));
+}
+
+template <int D>
+std::optional<prob<std::vector<double>>> product(const gaussian_nd& gx, const gaussian_nd& gy) {
+  using mat = fixed<D, D>;
+  using col = fixed<D, 1>;
+  const auto d = static_cast<Eigen::Index>(gx.d);
+  const mat c1 = Eigen::Map<const mat>(gx.cov(), d, d), c2 = Eigen::Map<const mat>(gy.cov(), d, d);
+  const col m1 = Eigen::Map<const col>(gx.mean(), d), m2 = Eigen::Map<const col>(gy.mean(), d);
+  // N(m1, C1) N(m2, C2) is N(m, C): S = C1 + C2, C = C1 S^-1 C2, m = C2 S^-1 m1 + C1 S^-1 m2.
+  const Eigen::LLT<mat> llt(c1 + c2);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const mat c = c1 * llt.solve(c2);
+  const col m = c2 * llt.solve(m1) + c1 * llt.solve(m2);
+  return fresh_result(m, c, gx.n);
+}
+
+template <int D, int K>
+std::optional<prob<std::vector<double>>> update(const gaussian_nd& g, const normal_likelihood_nd& f,
+                                                double* log_evidence) {
+  const auto d = static_cast<Eigen::Index>(g.d);
+  const auto k = static_cast<Eigen::Index>(f.z.size());
+  const fixed<D, D> p = Eigen::Map<const fixed<D, D>>(g.cov(), d, d); // symmetric
+  const fixed<D, 1> m = Eigen::Map<const fixed<D, 1>>(g.mean(), d);
+  const fixed<D, K> ht = Eigen::Map<const fixed<D, K>>(f.h.data.data(), d, k); // H^T
+  const fixed<K, K> r = Eigen::Map<const fixed<K, K>>(f.r.data.data(), k, k);
+  // S = H P H^T + R, K = P H^T S^-1, m' = m + K (z - H m), P' = P - K H P.
+  const fixed<K, D> hp = ht.transpose() * p; // H P; P H^T is its transpose
+  const fixed<K, K> s = hp * ht + r;
+  const Eigen::LLT<fixed<K, K>> llt(s);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const fixed<K, 1> innovation = Eigen::Map<const fixed<K, 1>>(f.z.data(), k) - ht.transpose() * m;
+  const fixed<K, D> gain_t = llt.solve(hp); // K^T = S^-1 H P
+  const fixed<D, 1> m_post = m + gain_t.transpose() * innovation;
+  const fixed<D, D> p_post = p - gain_t.transpose() * hp;
+  if (log_evidence) {
+    const fixed<K, K> l = llt.matrixL();
+    const fixed<K, 1> w = l.template triangularView<Eigen::Lower>().solve(innovation);
+    double log_det = 0.0;
+    for (Eigen::Index i = 0; i < k; ++i) log_det += std::log(l(i, i));
+    *log_evidence =
+        -0.5 * static_cast<double>(k) * std::log(2.0 * M_PI) - log_det - 0.5 * w.squaredNorm();
+  }
+  return fresh_result(m_post, p_post, g.n);
+}
+
+template <int D>
+std::optional<prob<std::vector<double>>> update_d(const gaussian_nd& g,
+                                                  const normal_likelihood_nd& f, double* ev) {
+  switch (f.z.size()) {
+  case 1:
+    return update<D, 1>(g, f, ev);
+  case 2:
+    return update<D, 2>(g, f, ev);
+  default:
+    return update<D, Eigen::Dynamic>(g, f, ev);
+  }
+}
+
+// The parameters of A x + b: m = A m_x + b, C = A C_x A^T (upper triangle, mirrored).
+template <int D>
+void linear_fixed(const double* a, const double* gm, const double* gc, const double* b, double* m,
+                  double* c) {
+  using mat = Eigen::Matrix<double, D, D, Eigen::RowMajor>;
+  using col = Eigen::Matrix<double, D, 1>;
+  const Eigen::Map<const mat> am(a);
+  col mo = am * Eigen::Map<const col>(gm);
+  if (b) mo += Eigen::Map<const col>(b);
+  const mat co = am * Eigen::Map<const mat>(gc) * am.transpose();
+  for (int i = 0; i < D; ++i) {
+    m[i] = mo(i);
+    for (int j = i; j < D; ++j) c[i * D + j] = c[j * D + i] = co(i, j);
+  }
+}
+
+void linear_general(const double* a, std::size_t rows, std::size_t cols, const double* gm,
+                    const double* gc, const double* b, double* m, double* c) {
+  for (std::size_t i = 0; i < rows; ++i) {
+    double acc = 0.0;
+    for (std::size_t j = 0; j < cols; ++j) acc += a[i * cols + j] * gm[j];
+    m[i] = b ? acc + b[i] : acc;
+  }
+  std::vector<double> t(rows * cols); // A C
+  for (std::size_t i = 0; i < rows; ++i)
+    for (std::size_t j = 0; j < cols; ++j) {
+      double acc = 0.0;
+      for (std::size_t l = 0; l < cols; ++l) acc += a[i * cols + l] * gc[l * cols + j];
+      t[i * cols + j] = acc;
+    }
+  for (std::size_t i = 0; i < rows; ++i)
+    for (std::size_t j = i; j < rows; ++j) {
+      double acc = 0.0;
+      for (std::size_t l = 0; l < cols; ++l) acc += t[i * cols + l] * a[j * cols + l];
+      c[i * rows + j] = c[j * rows + i] = acc;
+    }
+}
+
+void linear_params(const double* a, std::size_t rows, std::size_t cols, const double* gm,
+                   const double* gc, const double* b, double* m, double* c) {
+  if (rows == cols && rows == 2) return linear_fixed<2>(a, gm, gc, b, m, c);
+  if (rows == cols && rows == 3) return linear_fixed<3>(a, gm, gc, b, m, c);
+  if (rows == cols && rows == 4) return linear_fixed<4>(a, gm, gc, b, m, c);
+  linear_general(a, rows, cols, gm, gc, b, m, c);
 }
 
 } // namespace
 
+// The dimensions most filters have (2 to 4, readings of 1 or 2) run on fixed-size matrices.
 std::optional<prob<std::vector<double>>> gaussian_nd_multiply(const prob<std::vector<double>>& x,
                                                               const prob<std::vector<double>>& y) {
   const gaussian_nd_ptr& gx = x.gaussian_form();
   const gaussian_nd_ptr& gy = y.gaussian_form();
   if (!gx || !gy || gx->d != gy->d || gx->d > static_cast<std::size_t>(cap)) return std::nullopt;
-  const auto d = static_cast<Eigen::Index>(gx->d);
-  const mat c1 = row_map(gx->cov(), d, d), c2 = row_map(gy->cov(), d, d);
-  const col m1 = vec_map(gx->mean(), d), m2 = vec_map(gy->mean(), d);
-  // N(m1, C1) N(m2, C2) is N(m, C): S = C1 + C2, C = C1 S^-1 C2, m = C2 S^-1 m1 + C1 S^-1 m2.
-  const mat s = c1 + c2;
-  Eigen::LLT<mat> llt(s);
-  if (llt.info() != Eigen::Success) return std::nullopt;
-  const mat s_inv_c2 = llt.solve(c2);
-  const mat c = c1 * s_inv_c2;
-  const col m = c2 * llt.solve(m1) + c1 * llt.solve(m2);
-  return fresh_result(m, c, gx->n);
+  switch (gx->d) {
+  case 2:
+    return product<2>(*gx, *gy);
+  case 3:
+    return product<3>(*gx, *gy);
+  case 4:
+    return product<4>(*gx, *gy);
+  default:
+    return product<Eigen::Dynamic>(*gx, *gy);
+  }
 }
 
 std::optional<prob<std::vector<double>>>
@@ -83,30 +187,16 @@ gaussian_nd_update(const prob<std::vector<double>>& x, const normal_likelihood_n
   if (!g || g->d != f.h.cols || g->d > static_cast<std::size_t>(cap) ||
       f.z.size() > static_cast<std::size_t>(cap))
     return std::nullopt;
-  const auto d = static_cast<Eigen::Index>(g->d);
-  const auto k = static_cast<Eigen::Index>(f.z.size());
-  const mat p = row_map(g->cov(), d, d);
-  const col m = vec_map(g->mean(), d);
-  const mat h = row_map(f.h.data.data(), k, d);
-  const mat r = row_map(f.r.data.data(), k, k);
-  // S = H P H^T + R, K = P H^T S^-1, m' = m + K (z - H m), P' = P - K H P.
-  const mat hp = h * p; // H P (k x d); P H^T is its transpose
-  const mat s = hp * h.transpose() + r;
-  Eigen::LLT<mat> llt(s);
-  if (llt.info() != Eigen::Success) return std::nullopt;
-  const col innovation = vec_map(f.z.data(), k) - h * m;
-  const mat gain_t = llt.solve(hp); // K^T = S^-1 H P
-  const col m_post = m + gain_t.transpose() * innovation;
-  const mat p_post = p - gain_t.transpose() * hp;
-  if (log_evidence) {
-    const mat l = llt.matrixL();
-    const col w = l.triangularView<Eigen::Lower>().solve(innovation);
-    double log_det = 0.0;
-    for (Eigen::Index i = 0; i < k; ++i) log_det += std::log(l(i, i));
-    *log_evidence = -0.5 * static_cast<double>(k) * std::log(2.0 * M_PI) - log_det -
-                    0.5 * w.squaredNorm();
+  switch (g->d) {
+  case 2:
+    return update_d<2>(*g, f, log_evidence);
+  case 3:
+    return update_d<3>(*g, f, log_evidence);
+  case 4:
+    return update_d<4>(*g, f, log_evidence);
+  default:
+    return update<Eigen::Dynamic, Eigen::Dynamic>(*g, f, log_evidence);
   }
-  return fresh_result(m_post, p_post, g->n);
 }
 
 } // namespace detail
@@ -129,31 +219,9 @@ prob<std::vector<double>> linear_step(const matrix& a, const prob<std::vector<do
     r->par.resize(rows + rows * rows + rows * cols + (bp ? rows : 0));
     double* m = r->mean();
     double* c = r->cov();
-    const double* gm = g->mean();
-    const double* gc = g->cov();
-    // mean A m + b (the order of linear_value's sum); covariance (A C) A^T, upper triangle.
-    for (std::size_t i = 0; i < rows; ++i) {
-      double acc = 0.0;
-      for (std::size_t j = 0; j < cols; ++j) acc += a.data[i * cols + j] * gm[j];
-      m[i] = bp ? acc + bp[i] : acc;
-    }
-    double t_small[64];
-    std::vector<double> t_big(rows * cols > 64 ? rows * cols : 0);
-    double* t = rows * cols > 64 ? t_big.data() : t_small;
-    for (std::size_t i = 0; i < rows; ++i)
-      for (std::size_t j = 0; j < cols; ++j) {
-        double acc = 0.0;
-        for (std::size_t l = 0; l < cols; ++l) acc += a.data[i * cols + l] * gc[l * cols + j];
-        t[i * cols + j] = acc;
-      }
+    detail::linear_params(a.data.data(), rows, cols, g->mean(), g->cov(), bp, m, c);
     bool ok = true;
-    for (std::size_t i = 0; i < rows; ++i)
-      for (std::size_t j = i; j < rows; ++j) {
-        double acc = 0.0;
-        for (std::size_t l = 0; l < cols; ++l) acc += t[i * cols + l] * a.data[j * cols + l];
-        c[i * rows + j] = c[j * rows + i] = acc;
-        ok = ok && std::isfinite(acc);
-      }
+    for (std::size_t i = 0; i < rows * rows; ++i) ok = ok && std::isfinite(c[i]);
     for (std::size_t i = 0; i < rows; ++i) ok = ok && std::isfinite(m[i]);
     if (ok) {
       std::copy(a.data.begin(), a.data.end(), r->extra());
