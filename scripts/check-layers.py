@@ -26,7 +26,8 @@ FOLDERS = {
 PUBLIC = {
     "error.hpp": 0, "parallel.hpp": 0, "vector_math.hpp": 0, "atomic_file.hpp": 0,
     "config.hpp": 1, "engine.hpp": 1, "prob.hpp": 1, "library.hpp": 1, "multiply.hpp": 1,
-    "gaussian.hpp": 1, "observe.hpp": 1, "ops.hpp": 1, "problock.hpp": 1, "pose.hpp": 1,
+    "gaussian.hpp": 1, "gaussian_nd.hpp": 1, "observe.hpp": 1, "ops.hpp": 1, "problock.hpp": 1,
+    "pose.hpp": 1,
     "likelihood.hpp": 1, "format.hpp": 1, "tracked.hpp": 1, "approximator.hpp": 1,
     "learn.hpp": 1, "fa.hpp": 1, "train.hpp": 1, "core_events.hpp": 1, "training_losses.hpp": 1,
     "robot.hpp": 2, "datasets.hpp": 2, "watch.hpp": 2,

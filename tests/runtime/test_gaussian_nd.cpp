@@ -111,7 +111,8 @@ TEST_CASE("a vector Gaussian's samples are the eager operations' samples, bit fo
           "[gaussian]") {
   const auto program = [] {
     const prob<vec> x = NORMALND(m0, c0);
-    const prob<vec> w = NORMALND({0.0, 0.0, 0.0}, {{0.1, 0.0, 0.0}, {0.0, 0.2, 0.0}, {0.0, 0.0, 0.0}});
+    const prob<vec> w =
+        NORMALND({0.0, 0.0, 0.0}, {{0.1, 0.0, 0.0}, {0.0, 0.2, 0.0}, {0.0, 0.0, 0.0}});
     const prob<vec> y = linear_step(to_matrix(a0), x + w, b0);
     const prob<vec> z = linear_step(to_matrix(a0), x - w);
     const prob<vec> u = y + z;
@@ -205,8 +206,8 @@ TEST_CASE("normal_likelihood_nd is the Kalman update on a vector Gaussian, a lik
   const vec e = {z[0] - hv[0], z[1] - hv[1]};
   const vec re = mulv(inv2(r), e);
   const double det_r = r[0][0] * r[1][1] - r[0][1] * r[1][0];
-  const double lik = std::exp(-std::log(2.0 * M_PI) - 0.5 * std::log(det_r) -
-                              0.5 * (e[0] * re[0] + e[1] * re[1]));
+  const double lik =
+      std::exp(-std::log(2.0 * M_PI) - 0.5 * std::log(det_r) - 0.5 * (e[0] * re[0] + e[1] * re[1]));
   CHECK(std::abs(f(v) - lik) <= 1e-13 * lik);
   // On samples it reweights them: the posterior's mean within 5 standard errors of the exact one.
   parametric off(false);
@@ -214,7 +215,8 @@ TEST_CASE("normal_likelihood_nd is the Kalman update on a vector Gaussian, a lik
   CHECK(form(sampled) == prob_form::sampled);
   const vec ms = mean(sampled);
   const mat2 cp = covariance(post);
-  for (std::size_t i = 0; i < 3; ++i) check_within(ms[i], m[i], std::sqrt(cp[i][i] / double(n)) * 2.0);
+  for (std::size_t i = 0; i < 3; ++i)
+    check_within(ms[i], m[i], std::sqrt(cp[i][i] / double(n)) * 2.0);
   CHECK_THROWS_WITH(normal_likelihood_nd(z, to_matrix(h), matrix::identity(3)),
                     Catch::Contains("R is 3 x 3"));
   CHECK_THROWS_WITH(normal_likelihood_nd(z, to_matrix(h), to_matrix({{1.0, 2.0}, {2.0, 1.0}})),
@@ -234,7 +236,8 @@ TEST_CASE("vector operations without a Gaussian operand work on the values",
   // Samples: a linear map of the sampled NORMALND, and a sum of samples, against the closed form.
   parametric off(false);
   const prob<vec> x = NORMALND(m0, c0);
-  const prob<vec> y = linear_step(to_matrix(a0), x, b0) + NORMALND({1.0, 2.0}, {{0.5, 0.1}, {0.1, 0.4}});
+  const prob<vec> y =
+      linear_step(to_matrix(a0), x, b0) + NORMALND({1.0, 2.0}, {{0.5, 0.1}, {0.1, 0.4}});
   CHECK(form(y) == prob_form::sampled);
   const mat2 cy = add(mul(mul(a0, c0), tr(a0)), {{0.5, 0.1}, {0.1, 0.4}});
   vec my = mulv(a0, m0);
@@ -256,8 +259,7 @@ TEST_CASE("vector operations without a Gaussian operand work on the values",
 TEST_CASE("a vector Gaussian is saved and restored by a snapshot", "[gaussian]") {
   ces_test::sampling s(200);
   using io = detail::snapshot_io<prob<vec>>;
-  for (const prob<vec>& x :
-       {NORMALND(m0, c0), linear_step(to_matrix(a0), NORMALND(m0, c0), b0)}) {
+  for (const prob<vec>& x : {NORMALND(m0, c0), linear_step(to_matrix(a0), NORMALND(m0, c0), b0)}) {
     std::string out;
     REQUIRE(io::save(&x, out));
     prob<vec> back;

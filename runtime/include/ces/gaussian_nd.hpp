@@ -96,9 +96,9 @@ std::optional<prob<std::vector<double>>> gaussian_nd_multiply(const prob<std::ve
                                                               const prob<std::vector<double>>& y);
 // multiply(x, f) on a Gaussian x, exactly; log_evidence (optional) receives log N(z; H m, H C H^T
 // + R). Nothing when x is not a Gaussian: likelihood.hpp reweights samples.
-std::optional<prob<std::vector<double>>>
-gaussian_nd_update(const prob<std::vector<double>>& x, const normal_likelihood_nd& f,
-                   double* log_evidence);
+std::optional<prob<std::vector<double>>> gaussian_nd_update(const prob<std::vector<double>>& x,
+                                                            const normal_likelihood_nd& f,
+                                                            double* log_evidence);
 
 // For snapshots (replay.hpp): the parameters, and a Gaussian restored with its parameters and the
 // samples the recorded run had (with its density when with_density and positive definite).

@@ -361,8 +361,9 @@ public:
 
   // A Gaussian (gaussian.hpp, gaussian_nd.hpp): sampled, its N samples computed when values() is
   // first called.
-  static prob from_gaussian(detail::gaussian_node_t<T> g, detail::density_ptr<T> density = {})
-  requires detail::has_gaussian_form_v<T> {
+  static prob
+  from_gaussian(detail::gaussian_node_t<T> g,
+                detail::density_ptr<T> density = {}) requires detail::has_gaussian_form_v<T> {
     prob r(raw_tag{});
     r.exact_ = false;
     r.gauss_ = std::move(g);

@@ -49,8 +49,9 @@ bool factor_in(const double* cov, std::size_t d, double* f, double* log_norm, bo
   Eigen::SelfAdjointEigenSolver<M> eig(c);
   const double scale = std::max(1.0, c.cwiseAbs().maxCoeff());
   if (strict && eig.eigenvalues().minCoeff() < -1e-12 * scale)
-    throw error(fmt::format("NORMALND: the covariance is not positive semi-definite (eigenvalue {})",
-                            eig.eigenvalues().minCoeff()));
+    throw error(
+        fmt::format("NORMALND: the covariance is not positive semi-definite (eigenvalue {})",
+                    eig.eigenvalues().minCoeff()));
   const M v = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) f[i * n + j] = v(i, j);
@@ -130,8 +131,8 @@ double gaussian_nd::operator()(const std::vector<double>& v) const {
 }
 
 bool factor_of(const double* cov, std::size_t d, double* f, double* log_norm, bool strict) {
-  using small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, small_dim,
-                              small_dim>;
+  using small =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, small_dim, small_dim>;
   // Fixed sizes for the dimensions most filters have (Eigen unrolls them).
   if (d == 2) return factor_in<Eigen::Matrix2d>(cov, d, f, log_norm, strict);
   if (d == 3) return factor_in<Eigen::Matrix3d>(cov, d, f, log_norm, strict);
@@ -156,8 +157,8 @@ gaussian_nd_ptr fresh_nd(const double* mean, const double* cov, std::size_t d, s
 
 prob<std::vector<double>> nd_prob(gaussian_nd_ptr g) {
   if (!g->has_density) return prob<std::vector<double>>::from_gaussian(std::move(g));
-  density_ptr<std::vector<double>> dens(g,
-                                        static_cast<const log_density<std::vector<double>>*>(g.get()));
+  density_ptr<std::vector<double>> dens(
+      g, static_cast<const log_density<std::vector<double>>*>(g.get()));
   return prob<std::vector<double>>::from_gaussian(std::move(g), std::move(dens));
 }
 

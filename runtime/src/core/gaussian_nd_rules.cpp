@@ -180,9 +180,9 @@ std::optional<prob<std::vector<double>>> gaussian_nd_multiply(const prob<std::ve
   }
 }
 
-std::optional<prob<std::vector<double>>>
-gaussian_nd_update(const prob<std::vector<double>>& x, const normal_likelihood_nd& f,
-                   double* log_evidence) {
+std::optional<prob<std::vector<double>>> gaussian_nd_update(const prob<std::vector<double>>& x,
+                                                            const normal_likelihood_nd& f,
+                                                            double* log_evidence) {
   const gaussian_nd_ptr& g = x.gaussian_form();
   if (!g || g->d != f.h.cols || g->d > static_cast<std::size_t>(cap) ||
       f.z.size() > static_cast<std::size_t>(cap))
@@ -202,11 +202,13 @@ gaussian_nd_update(const prob<std::vector<double>>& x, const normal_likelihood_n
 } // namespace detail
 
 prob<std::vector<double>> linear_step(const matrix& a, const prob<std::vector<double>>& x,
-                                 const std::vector<double>& b) {
+                                      const std::vector<double>& b) {
   if (!b.empty() && b.size() != a.rows)
-    throw error(fmt::format("linear_step(A, x, b): b has {} elements, A has {} rows", b.size(), a.rows));
+    throw error(
+        fmt::format("linear_step(A, x, b): b has {} elements, A has {} rows", b.size(), a.rows));
   if (a.rows == 0 || a.cols == 0) throw error("linear_step(A, x, b): A is empty");
-  if (!detail::all_finite(b)) throw error("linear_step(A, x, b): b has an entry that is not finite");
+  if (!detail::all_finite(b))
+    throw error("linear_step(A, x, b): b has an entry that is not finite");
   const double* bp = b.empty() ? nullptr : b.data();
   if (const detail::gaussian_nd_ptr& g = x.gaussian_form(); g && g->d == a.cols) {
     const std::size_t rows = a.rows, cols = a.cols;
@@ -289,10 +291,11 @@ normal_likelihood_nd::normal_likelihood_nd(std::vector<double> z_, matrix h_, ma
     : z(std::move(z_)), h(std::move(h_)), r(std::move(r_)) {
   const std::size_t k = z.size();
   if (k == 0) throw error("normal_likelihood_nd(z, H, R): the reading z is empty");
-  if (!detail::all_finite(z)) throw error("normal_likelihood_nd(z, H, R): z has an entry that is not finite");
+  if (!detail::all_finite(z))
+    throw error("normal_likelihood_nd(z, H, R): z has an entry that is not finite");
   if (h.rows != k || h.cols == 0)
-    throw error(fmt::format("normal_likelihood_nd(z, H, R): H is {} x {}, z has {} elements", h.rows,
-                            h.cols, k));
+    throw error(fmt::format("normal_likelihood_nd(z, H, R): H is {} x {}, z has {} elements",
+                            h.rows, h.cols, k));
   if (r.rows != k || r.cols != k)
     throw error(fmt::format("normal_likelihood_nd(z, H, R): R is {} x {}, not {} x {}", r.rows,
                             r.cols, k, k));
