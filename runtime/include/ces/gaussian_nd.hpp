@@ -17,12 +17,12 @@
 //
 // The samples are the ones the eager operations would have produced, bit for bit: NORMALND
 // reserves its block of the counter-based random stream when it is called (both forms draw its
-// d * N normals with the bulk draw), linear and + record the same sample-wise arithmetic (one
-// compiled function each, used by the eager and the lazy path), and x + y draws its cyclic
+// d * N normals with the bulk draw), linear_step, + and - record the same sample-wise arithmetic
+// (one compiled function each, used by the eager and the lazy path), and x + y draws its cyclic
 // pairing offset when it is written. config().parametric = false (or CES_PARAMETRIC=0) makes
 // NORMALND sample eagerly: the sampled reference.
 //
-// Eigen is used inside gaussian_nd.cpp only; this header is light.
+// Eigen is used inside core/gaussian_nd.cpp and gaussian_nd_rules.cpp only; this header is light.
 #pragma once
 
 #include <ces/prob.hpp>
