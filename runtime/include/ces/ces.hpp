@@ -11,6 +11,7 @@
 #include <ces/format.hpp>
 #include <ces/gaussian.hpp>
 #include <ces/gaussian_mixture.hpp>
+#include <ces/gaussian_nd.hpp>
 #include <ces/library.hpp>
 #include <ces/likelihood.hpp>
 #include <ces/multiply.hpp>

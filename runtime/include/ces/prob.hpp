@@ -27,7 +27,8 @@
 // docs/language.md "Parametric form"): exact mean and variance plus the recipe of the N samples
 // it stands for, which values() computes on first use (bit-identical to the samples the eager
 // operations would have drawn). Every observer below sees a sampled prob of N equal-weight
-// samples; mean and variance are exact.
+// samples; mean and variance are exact. A prob<vector<double>> may hold the multivariate form
+// the same way (gaussian_nd.hpp: mean vector and covariance).
 #pragma once
 
 #include <ces/config.hpp>
@@ -243,6 +244,27 @@ using mixture_ptr = std::shared_ptr<const gaussian_mixture>;
 const std::vector<double>& mixture_values(const gaussian_mixture& g); // N samples, drawn once
 std::size_t mixture_size(const gaussian_mixture& g);
 double mixture_mean(const gaussian_mixture& g);
+// The Gaussian form of a prob<vector<double>> (gaussian_nd.hpp, core/gaussian_nd.cpp).
+struct gaussian_nd;
+using gaussian_nd_ptr = std::shared_ptr<const gaussian_nd>;
+const std::vector<std::vector<double>>& gaussian_nd_values(const gaussian_nd& g);
+std::size_t gaussian_nd_size(const gaussian_nd& g);
+std::vector<double> gaussian_nd_mean(const gaussian_nd& g);
+
+// The node type of a prob<T>'s Gaussian form (null for every T without one).
+template <class T>
+struct gaussian_node {
+  using type = gaussian_ptr;
+};
+template <>
+struct gaussian_node<std::vector<double>> {
+  using type = gaussian_nd_ptr;
+};
+template <class T>
+using gaussian_node_t = typename gaussian_node<T>::type;
+template <class T>
+inline constexpr bool has_gaussian_form_v =
+    std::is_same_v<T, double> || std::is_same_v<T, std::vector<double>>;
 
 } // namespace detail
 
@@ -383,6 +405,16 @@ public:
     r.gauss_ = std::move(g);
     return r;
   }
+  // A vector Gaussian (gaussian_nd.hpp): likewise; its density, if it keeps one, comes with it.
+  static prob
+  from_gaussian(detail::gaussian_nd_ptr g,
+                detail::density_ptr<T> density = {}) requires std::same_as<T, std::vector<double>> {
+    prob r(raw_tag{});
+    r.exact_ = false;
+    r.gauss_ = std::move(g);
+    r.density_ = std::move(density);
+    return r;
+  }
   // A Gaussian mixture (gaussian_mixture.hpp): sampled, its N samples drawn when first read.
   static prob from_mixture(detail::mixture_ptr g,
                            detail::density_ptr<T> density = {}) requires std::same_as<T, double> {
@@ -400,6 +432,8 @@ public:
       if (gauss_) return detail::gaussian_size(*gauss_);
     if constexpr (std::same_as<T, double>)
       if (mix_) return detail::mixture_size(*mix_);
+    if constexpr (std::same_as<T, std::vector<double>>)
+      if (gauss_) return detail::gaussian_nd_size(*gauss_);
     return values_.size();
   }
   const std::vector<T>& values() const {
@@ -407,10 +441,12 @@ public:
       if (gauss_) return detail::gaussian_values(*gauss_);
     if constexpr (std::same_as<T, double>)
       if (mix_) return detail::mixture_values(*mix_);
+    if constexpr (std::same_as<T, std::vector<double>>)
+      if (gauss_) return detail::gaussian_nd_values(*gauss_);
     return values_;
   }
-  // The Gaussian form (null unless this is one; see gaussian.hpp).
-  const detail::gaussian_ptr& gaussian_form() const { return gauss_; }
+  // The Gaussian form (null unless this is one; see gaussian.hpp, gaussian_nd.hpp).
+  const detail::gaussian_node_t<T>& gaussian_form() const { return gauss_; }
   // The Gaussian-mixture form (null unless this is one; see gaussian_mixture.hpp).
   const detail::mixture_ptr& mixture_form() const { return mix_; }
   // Probabilities (exact) or normalised weights (sampled); empty when all are equal.
@@ -471,6 +507,7 @@ public:
     return s;
   }
   std::vector<double> expectation_vector() const requires std::same_as<T, std::vector<double>> {
+    if (gauss_) return detail::gaussian_nd_mean(*gauss_); // exact
     std::vector<double> m(values_.front().size(), 0.0);
     for (std::size_t i = 0; i < values_.size(); ++i) {
       const auto& v = values_[i];
@@ -486,10 +523,10 @@ public:
   prob& truncate(double eps) {
     detail::check_truncation_eps(eps);
     if (eps == 0.0) return *this;
-    if constexpr (std::same_as<T, double>)
+    if constexpr (detail::has_gaussian_form_v<T>)
       if (gauss_) { // truncation works on the samples
-        values_ = detail::gaussian_values(*gauss_);
-        density_ = detail::gaussian_density(*gauss_);
+        values_ = values();
+        if constexpr (std::same_as<T, double>) density_ = detail::gaussian_density(*gauss_);
         gauss_.reset();
       }
     if constexpr (std::same_as<T, double>)
@@ -576,8 +613,9 @@ private:
   bool exact_ = true;
   detail::density_ptr<T> density_;
   detail::scores_ptr scores_;
-  detail::gaussian_ptr gauss_; // set only for prob<double>; values_ is empty while it is
-  detail::mixture_ptr mix_;    // likewise; at most one of gauss_ and mix_ is set
+  // Set only for prob<double> and prob<vector<double>>; values_ is empty while it is.
+  detail::gaussian_node_t<T> gauss_;
+  detail::mixture_ptr mix_; // set only for prob<double>; at most one of gauss_ and mix_ is set
 };
 
 template <class T>
