@@ -13,6 +13,20 @@
 
 namespace ces_test {
 
+// Turns the parametric form (gaussian.hpp) on or off for one scope, restoring it afterwards.
+class parametric_scope {
+public:
+  explicit parametric_scope(bool on) : old_(ces::config().parametric) {
+    ces::config().parametric = on;
+  }
+  ~parametric_scope() { ces::config().parametric = old_; }
+  parametric_scope(const parametric_scope&) = delete;
+  parametric_scope& operator=(const parametric_scope&) = delete;
+
+private:
+  bool old_;
+};
+
 // The share of bin b of a k-bin histogram over [0, 1] that lies above 0.5: 1 for the upper bins,
 // 0 for the lower ones, and half of the middle bin when k is odd (exact losses of "h > 0.5").
 inline double share_above_half(std::size_t b, std::size_t k) {

@@ -14,23 +14,11 @@ namespace {
 constexpr std::size_t n = 100000;
 const double sqrt_n = std::sqrt(double(n));
 
-// Turns the parametric form on or off for one test, restoring it afterwards.
-class parametric {
-public:
-  explicit parametric(bool on) : old_(config().parametric) { config().parametric = on; }
-  ~parametric() { config().parametric = old_; }
-  parametric(const parametric&) = delete;
-  parametric& operator=(const parametric&) = delete;
-
-private:
-  bool old_;
-};
-
 // The values a computation produces (each result's values, then one more draw, which shows that
 // the engine stands where it stood), with the parametric form on or off, from one seed.
 std::vector<std::vector<double>> run(bool on, const std::function<std::vector<prob<double>>()>& f) {
   ces_test::sampling s(2001, 7); // odd: Box-Muller's last pair is cut
-  parametric p(on);
+  ces_test::parametric_scope p(on);
   std::vector<std::vector<double>> out;
   for (const auto& x : f()) out.push_back(x.values());
   out.push_back(UNIFORM1D(0.0, 1.0).values());
@@ -58,7 +46,7 @@ TEST_CASE("NORMAL1D is a Gaussian with exact moments", "[gaussian]") {
   CHECK(!x.is_exact());
   CHECK(form(NORMAL1D(1.5, 0.0)) == prob_form::exact); // variance 0: the point mass
   CHECK(form(UNIFORM1D(0.0, 1.0)) == prob_form::sampled);
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   CHECK(form(NORMAL1D(1.5, 4.0)) == prob_form::sampled);
 }
 
@@ -176,7 +164,7 @@ TEST_CASE("multiply of two Gaussians is the exact product", "[gaussian]") {
   sm /= double(n);
   check_within(sm, m, std::sqrt(v) / sqrt_n);
   // The sampled multiply reaches the same product (importance weights: effective sample size).
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   const prob<double> q = multiply(NORMAL1D(m1, v1), NORMAL1D(m2, v2));
   CHECK(form(q) == prob_form::sampled);
   const double ess = ces_test::ess_fraction(m1, v1, m2, v2) * double(n);
@@ -195,7 +183,7 @@ TEST_CASE("normal_likelihood is the Kalman update on a Gaussian, a likelihood ot
   CHECK(variance(post) == Approx((1.0 - K * h) * P).epsilon(1e-15));
   CHECK(log_evidence == Approx(std::log(ces_test::normal_pdf(z, h * m, S))).epsilon(1e-14));
   // On samples (the eager NORMAL1D) the same update by reweighting.
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   const prob<double> q = multiply(NORMAL1D(m, P), normal_likelihood(z, r, h));
   CHECK(form(q) == prob_form::sampled);
   const double v = (1.0 - K * h) * P;
@@ -260,7 +248,7 @@ TEST_CASE("copies of a Gaussian are read, extended and dropped on several thread
   };
   const auto eager = run(false, program);
   ces_test::sampling s(2001, 7); // as run(): the same draws
-  parametric p(true);
+  ces_test::parametric_scope p(true);
   const std::vector<prob<double>> shared = program();
   constexpr std::size_t thread_count = 4, rounds = 200;
   std::vector<std::vector<prob<double>>> handed_back(thread_count);

@@ -222,9 +222,10 @@ TEST_CASE("operations without a mixture result fall back to the mixture's sample
 
 TEST_CASE("with the parametric form off there are no mixtures", "[gaussian]") {
   ces_test::sampling s(1000);
-  const bool old = config().parametric;
-  config().parametric = false;
-  const prob<double> m = NORMAL1D(1.0, 0.5) + two_atoms;
-  config().parametric = old;
+  prob<double> m;
+  {
+    ces_test::parametric_scope off(false);
+    m = NORMAL1D(1.0, 0.5) + two_atoms;
+  }
   CHECK(form(m) == prob_form::sampled);
 }

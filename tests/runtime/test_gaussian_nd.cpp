@@ -12,17 +12,6 @@ using mat2 = std::vector<std::vector<double>>;
 
 namespace {
 
-class parametric {
-public:
-  explicit parametric(bool on) : old_(config().parametric) { config().parametric = on; }
-  ~parametric() { config().parametric = old_; }
-  parametric(const parametric&) = delete;
-  parametric& operator=(const parametric&) = delete;
-
-private:
-  bool old_;
-};
-
 // |a - b| <= tol max(1, |b|), elementwise.
 void check_close(const vec& a, const vec& b, double tol = 1e-13) {
   REQUIRE(a.size() == b.size());
@@ -80,7 +69,7 @@ const vec b0 = {0.25, -1.0};
 // Each result's values (then one more draw: the engine stands where it stood), one seed.
 std::vector<std::vector<vec>> run(bool on, const std::function<std::vector<prob<vec>>()>& f) {
   ces_test::sampling s(501, 3); // odd N and d = 3: Box-Muller's last pair is cut
-  parametric p(on);
+  ces_test::parametric_scope p(on);
   std::vector<std::vector<vec>> out;
   for (const auto& x : f()) out.push_back(x.values());
   out.push_back({UNIFORM1D(0.0, 1.0).values()});
@@ -103,7 +92,7 @@ TEST_CASE("NORMALND is a Gaussian with exact moments", "[gaussian]") {
   const prob<vec> singular = NORMALND({0.0, 0.0}, {{1.0, 1.0}, {1.0, 1.0}});
   CHECK(is_gaussian(singular));
   CHECK(singular.density() == nullptr);
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   CHECK(form(NORMALND(m0, c0)) == prob_form::sampled);
 }
 
@@ -129,7 +118,7 @@ TEST_CASE("a vector Gaussian's samples are the eager operations' samples, bit fo
   ces_test::sampling s(501, 3);
   const prob<vec> x = NORMALND(m0, c0);
   const double on = (*x.density())(vec{0.3, -1.0, 1.0});
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   const prob<vec> e = NORMALND(m0, c0);
   CHECK((*e.density())(vec{0.3, -1.0, 1.0}) == on);
 }
@@ -210,7 +199,7 @@ TEST_CASE("normal_likelihood_nd is the Kalman update on a vector Gaussian, a lik
       std::exp(-std::log(2.0 * M_PI) - 0.5 * std::log(det_r) - 0.5 * (e[0] * re[0] + e[1] * re[1]));
   CHECK(std::abs(f(v) - lik) <= 1e-13 * lik);
   // On samples it reweights them: the posterior's mean within 5 standard errors of the exact one.
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   const prob<vec> sampled = multiply(NORMALND(m0, c0), f);
   CHECK(form(sampled) == prob_form::sampled);
   const vec ms = mean(sampled);
@@ -234,7 +223,7 @@ TEST_CASE("vector operations without a Gaussian operand work on the values",
   CHECK(mean(mapped) == vec{0.25 * (1.0 + 1.0 + 0.25) + 0.75 * (0.0 - 0.5 + 0.25),
                             0.25 * (2.0 - 0.9 - 1.0) + 0.75 * (-1.0 - 0.3 - 1.0)});
   // Samples: a linear map of the sampled NORMALND, and a sum of samples, against the closed form.
-  parametric off(false);
+  ces_test::parametric_scope off(false);
   const prob<vec> x = NORMALND(m0, c0);
   const prob<vec> y =
       linear_step(to_matrix(a0), x, b0) + NORMALND({1.0, 2.0}, {{0.5, 0.1}, {0.1, 0.4}});
@@ -250,7 +239,7 @@ TEST_CASE("vector operations without a Gaussian operand work on the values",
                    std::sqrt((cy[i][i] * cy[j][j] + cy[i][j] * cy[i][j]) / double(n)));
   }
   // A Gaussian times samples: the sampled rule (x's samples by y's density).
-  parametric on(true);
+  ces_test::parametric_scope on(true);
   const prob<vec> g = NORMALND({0.0, 0.0}, {{1.0, 0.0}, {0.0, 1.0}});
   const prob<vec> prod = multiply(g, prob<vec>(y));
   CHECK(form(prod) == prob_form::sampled);
