@@ -93,6 +93,24 @@ def _mixture(v):
                 "information: print ces::mean(x) or build it with -g)")
 
 
+def _gaussian_nd(v):
+    """The Gaussian form of a prob<vector<double>> (docs/language.md §3.7, "Vectors"): its
+    dimension and sample count when the runtime has debug information; None when v is not one."""
+    try:
+        ptr = v["gauss_"]["_M_ptr"]  # detail::gaussian_nd_ptr, a std::shared_ptr (prob.hpp)
+    except gdb.error:
+        return None
+    if int(ptr) == 0:
+        return None
+    try:
+        g = ptr.dereference()
+        return ("prob<vector<double>> gaussian of dimension %d (%d samples when read; print "
+                "ces::mean(x) and ces::covariance(x) for its parameters)" % (int(g["d"]), int(g["n"])))
+    except gdb.error:
+        return ("prob<vector<double>> gaussian (its parameters are in the runtime, built without "
+                "debug information: print ces::mean(x) or build it with -g)")
+
+
 class ProbPrinter:
     """ces::prob<T>: its state, size, mean, sd, effective sample size, first samples/weights."""
 
@@ -108,6 +126,9 @@ class ProbPrinter:
         mix = _mixture(v)
         if mix is not None:
             return mix
+        gauss_nd = _gaussian_nd(v)
+        if gauss_nd is not None:
+            return gauss_nd
         exact = bool(v["exact_"])
         kind = "exact" if exact else "sampled"
         noun = "atoms" if exact else "samples"
