@@ -52,15 +52,22 @@ def _short(xs):
     return "[" + ", ".join("%.6g" % x for x in xs[:SHOWN]) + (", ..." if len(xs) > SHOWN else "") + "]"
 
 
+def _held(v, member, field):
+    """The node pointer v.member.field of a prob (its form), or None when v has no such member
+    (another T's layout) or the pointer is null."""
+    try:
+        ptr = v[member][field]
+    except gdb.error:
+        return None
+    return ptr if int(ptr) != 0 else None
+
+
 def _gaussian(v):
     """The Gaussian form of a prob<double> (docs/language.md, "Parametric form"): its mean and
     sd when the runtime was built with debug information, else what it is; None when v is not
     one."""
-    try:
-        ptr = v["gauss_"]["g_"]  # detail::gaussian_ptr, an intrusive counted pointer (prob.hpp)
-    except gdb.error:
-        return None
-    if int(ptr) == 0:
+    ptr = _held(v, "gauss_", "g_")  # detail::gaussian_ptr, an intrusive counted pointer (prob.hpp)
+    if ptr is None:
         return None
     try:
         g = ptr.dereference()
@@ -76,11 +83,8 @@ def _mixture(v):
     """The Gaussian-mixture form of a prob<double> (docs/language.md §3.7, "Mixed states"): its
     mean, sd and component count when the runtime has debug information; None when v is not
     one."""
-    try:
-        ptr = v["mix_"]["_M_ptr"]
-    except gdb.error:
-        return None
-    if int(ptr) == 0:
+    ptr = _held(v, "mix_", "_M_ptr")  # detail::mixture_ptr, a std::shared_ptr
+    if ptr is None:
         return None
     try:
         g = ptr.dereference()
@@ -96,11 +100,8 @@ def _mixture(v):
 def _gaussian_nd(v):
     """The Gaussian form of a prob<vector<double>> (docs/language.md §3.7, "Vectors"): its
     dimension and sample count when the runtime has debug information; None when v is not one."""
-    try:
-        ptr = v["gauss_"]["_M_ptr"]  # detail::gaussian_nd_ptr, a std::shared_ptr (prob.hpp)
-    except gdb.error:
-        return None
-    if int(ptr) == 0:
+    ptr = _held(v, "gauss_", "_M_ptr")  # detail::gaussian_nd_ptr, a std::shared_ptr (prob.hpp)
+    if ptr is None:
         return None
     try:
         g = ptr.dereference()
